@@ -66,7 +66,8 @@ def _kinematic_fit(t, x, y, psi, z: float = 3.0):
     track it stays unbiased where a polynomial in x, y is not.  The linear terms are
     kept only if one of them is significant (> z sigma).
 
-    Returns ((u0, v0, u0_std, v0_std), degree).
+    Returns ((u0, v0, u0_std, v0_std, dx0, dy0, dx0_std, dy0_std), degree), dx0, dy0 the
+    fitted start position relative to the first sample.
     """
     c, s = np.cos(psi), np.sin(psi)
     cols_x = [np.ones_like(t), np.zeros_like(t), _cumtrapz(c, t), -_cumtrapz(s, t)]
@@ -92,7 +93,8 @@ def _kinematic_fit(t, x, y, psi, z: float = 3.0):
         if np.any(top > z * sd) and np.any(top > 0):
             coef, cov, deg = c2, v2, 1
     return (float(coef[2]), float(coef[3]), math.sqrt(max(cov[2, 2], 0.0)),
-            math.sqrt(max(cov[3, 3], 0.0))), deg
+            math.sqrt(max(cov[3, 3], 0.0)), float(coef[0]), float(coef[1]),
+            math.sqrt(max(cov[0, 0], 0.0)), math.sqrt(max(cov[1, 1], 0.0))), deg
 
 
 def estimate_initial_state(trial: Trial, window_s: float | None = None, *,
@@ -113,8 +115,9 @@ def estimate_initial_state(trial: Trial, window_s: float | None = None, *,
     -------
     dict
         ``u, v`` [m/s], ``r`` [rad/s], ``u_std, v_std, r_std`` (1 sigma, from the
-        fit residuals), ``psi0`` [rad], ``t0`` [s], ``window_s``, ``n_samples``,
-        ``method`` (text).
+        fit residuals), ``psi0``, ``psi0_std`` [rad] (the fitted heading at the first
+        sample), ``x0, y0, x0_std, y0_std`` [m] (the fitted position there),
+        ``t0`` [s], ``window_s``, ``n_samples``, ``method`` (text).
 
     Notes
     -----
@@ -179,16 +182,18 @@ def estimate_initial_state(trial: Trial, window_s: float | None = None, *,
         return float(c[0]), math.sqrt(max(cov[0, 0], 0.0)), d
 
     lu, lv = logged("u"), logged("v")
+    (ku, kv, ku_std, kv_std, dx0, dy0, x0_std, y0_std), kdeg = _kinematic_fit(
+        tw, trial.x[sel], trial.y[sel], psi_w)
     if lu is not None and lv is not None:
         u, u_std, du = lu
         v, v_std, dv = lv
         names = {0: "mean", 1: "linear fit", 2: "quadratic fit"}
         parts.append(f"logged u ({names[du]}), v ({names[dv]})")
     else:
-        (u, v, u_std, v_std), kdeg = _kinematic_fit(tw, trial.x[sel], trial.y[sel], psi_w)
+        u, v = ku, kv
         # a heading error rotates the body velocity: du = v dpsi, dv = -u dpsi
-        u_std = math.sqrt(u_std ** 2 + (v * psi0_std) ** 2)
-        v_std = math.sqrt(v_std ** 2 + (u * psi0_std) ** 2)
+        u_std = math.sqrt(ku_std ** 2 + (v * psi0_std) ** 2)
+        v_std = math.sqrt(kv_std ** 2 + (u * psi0_std) ** 2)
         parts.append(f"{'constant' if kdeg == 0 else 'linearly varying'} body velocity fit "
                      f"of x, y")
     lr = logged("r")
@@ -203,5 +208,25 @@ def estimate_initial_state(trial: Trial, window_s: float | None = None, *,
               f"{trial.time[0] + window:g} s ({int(sel.sum())} samples)")
     return {"u": float(u), "v": float(v), "r": float(r), "u_std": float(u_std),
             "v_std": float(v_std), "r_std": float(r_std), "psi0": psi0,
+            "psi0_std": float(psi0_std), "x0": float(trial.x[0] + dx0),
+            "y0": float(trial.y[0] + dy0), "x0_std": float(x0_std), "y0_std": float(y0_std),
             "t0": float(trial.time[0]), "window_s": window, "n_samples": int(sel.sum()),
             "method": method}
+
+
+#: below these a log is noise-free as far as shipman is concerned (fit sigma floors)
+SIGMA_FLOOR = {"position": 0.01, "heading": math.radians(0.01), "speed": 0.002,
+               "yaw_rate": math.radians(0.001)}
+
+
+def noise_sigma(values: np.ndarray) -> float:
+    """Noise sigma of a sampled channel from the robust scatter of its second
+    differences (white noise: var(d2) = 6 sigma^2; the signal's own curvature is
+    negligible when sampled fast relative to the ship's motion)."""
+    v = np.asarray(values, float)
+    v = v[np.isfinite(v)]
+    if v.size < 5:
+        return math.nan
+    d2 = v[2:] - 2 * v[1:-1] + v[:-2]
+    mad = float(np.median(np.abs(d2 - np.median(d2))))
+    return 1.4826 * mad / math.sqrt(6.0)

@@ -17,7 +17,7 @@ import pandas as pd
 
 from .engine import Actuators, SimResult, default_dt, simulate
 from .errors import InputError
-from .initial_state import estimate_initial_state
+from .initial_state import SIGMA_FLOOR, estimate_initial_state, noise_sigma
 from .io.trial import Trial
 from .kinematics import water_velocity
 from .models import get_model
@@ -28,10 +28,13 @@ from .state import IDELTA, IN, IPSI, IR, IU, IV, IX, IY, N_STATES
 def initial_state(trial: Trial, method: str = "auto") -> tuple[np.ndarray, dict]:
     """State vector at the log's first sample, and how it was obtained.
 
-    ``method``: ``"log"`` takes logged u, v, r at the first sample (they must
-    exist); ``"estimate"`` fits the early track and heading
-    (:func:`~shipman.io.trial.estimate_initial_state`); ``"auto"`` (default)
-    uses logged values where the log has them, else the estimate.
+    ``method``: ``"log"`` takes the first sample as logged (position, heading and
+    logged u, v, r, which must exist); ``"estimate"`` takes the state fitted over
+    the log's first window (:func:`~shipman.initial_state.estimate_initial_state`:
+    position, heading and velocities with their 1-sigma); ``"auto"`` (default)
+    takes, channel by channel, the fitted value where the log is noisy and the
+    first sample where it is noise-free (below the fit's sigma floors): a noisy
+    first fix starts a replay off by its noise, which grows along the track.
     """
     x0 = np.zeros(N_STATES)
     x0[IX], x0[IY], x0[IPSI] = trial.x[0], trial.y[0], trial.psi[0]
@@ -41,13 +44,29 @@ def initial_state(trial: Trial, method: str = "auto") -> tuple[np.ndarray, dict]
     if method == "log" and not has:
         raise InputError("the log has no u_mps, v_mps and r_degps at its first sample; "
                          "use the estimated initial state", source=trial.path)
-    if method == "log" or (method == "auto" and has):
+    if method == "log":
         x0[IU], x0[IV], x0[IR] = ch["u"][0], ch["v"][0], ch["r"][0]
-        return x0, {"method": "logged u, v, r at the first sample",
-                    "u": x0[IU], "v": x0[IV], "r": x0[IR]}
+        return x0, {"method": "first sample as logged", "u": x0[IU], "v": x0[IV], "r": x0[IR]}
     est = estimate_initial_state(trial)
+    noisy = method == "estimate" or None
+
+    def pick(i, value, channel, floor):
+        if noisy or noise_sigma(channel) > floor:
+            x0[i] = value
+            return "fitted"
+        return "first sample"
+
+    how = {"position": pick(IX, est["x0"], trial.x, SIGMA_FLOOR["position"]),
+           "heading": pick(IPSI, est["psi0"], trial.psi, SIGMA_FLOOR["heading"])}
+    if how["position"] == "fitted":
+        x0[IY] = est["y0"]
     x0[IU], x0[IV], x0[IR] = est["u"], est["v"], est["r"]
-    return x0, est
+    if has and not noisy:
+        for i, key, floor in ((IU, "u", "speed"), (IV, "v", "speed"), (IR, "r", "yaw_rate")):
+            if noise_sigma(ch[key]) <= SIGMA_FLOOR[floor]:
+                x0[i] = ch[key][0]          # a noise-free log: its first sample is exact
+    info = dict(est, position_source=how["position"], heading_source=how["heading"])
+    return x0, info
 
 
 def replay_dt(ship, trial: Trial, u0: float) -> float:

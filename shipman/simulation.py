@@ -8,6 +8,7 @@ from . import __version__
 from .analysis.report_data import add_replay_record, add_simulate_record
 from .analysis.summary import imo_verdicts, timeseries_frame
 from .io.jsonfile import jsonable
+from .errors import InputError
 from .io.rundir import RunDir, check_out_dir
 from .io.ship import load_ship
 from .manoeuvres import Manoeuvre, run_manoeuvre
@@ -113,13 +114,17 @@ def replay_summary(ship, trial, rep, recognised, measured, simulated, ship_path=
 
 
 def replay_to_run(ship_path, trial_path, columns=None, out=None, argv=None, environment=None,
-                  depth_m=None):
+                  depth_m=None, initial="fit"):
     """Replay a trial log through the ship's model and write a run directory.
 
     Writes ``fit.csv`` (measured and simulated channels side by side),
     ``summary.json`` (with ``rmsd: {position_m, heading_deg, speed_mps}``, the
     recognised manoeuvre and its measures from the recording and from the
-    replay) and ``summary.md``.
+    replay, the initial state with its uncertainty) and ``summary.md``.
+    ``initial``: ``fit`` (default) starts from the state fitted to the whole
+    log (:func:`~shipman.analysis.least_squares.fitted_initial_state`);
+    ``estimate`` from the state estimated over the log's first window; ``log``
+    from the first sample as logged.
     """
     from .analysis.recognise import measured_measures, recognise
     from .io.trial import read_trial
@@ -132,9 +137,17 @@ def replay_to_run(ship_path, trial_path, columns=None, out=None, argv=None, envi
         environment = environment.for_trial(trial).bind(ship)
     if out is not None:
         check_out_dir(out)
+    if initial not in ("fit", "estimate", "log"):
+        raise InputError(f"--initial: {initial!r} is not fit, estimate or log")
     rec = recognise(trial)
     measured = measured_measures(trial, rec)
-    rep = replay(ship, trial, environment=environment, depth_m=depth_m)
+    if initial == "fit":
+        from .analysis.least_squares import fitted_initial_state
+        x0, record = fitted_initial_state(ship, trial, environment=environment, depth_m=depth_m)
+        rep = replay(ship, trial, x0=x0, environment=environment, depth_m=depth_m)
+        rep.initial = record
+    else:
+        rep = replay(ship, trial, environment=environment, depth_m=depth_m, initial=initial)
     from dataclasses import replace
     import numpy as np
     from .models import IPSI, IX, IY

@@ -432,6 +432,40 @@ def fit(problem: FitProblem, method: str = "batch-lm", loss: str = "linear", f_s
     return res
 
 
+def fitted_initial_state(ship, trial, environment=None, depth_m=None, max_iterations=20,
+                         progress=None) -> tuple[np.ndarray, dict]:
+    """The initial state that makes the replay of ``trial`` fit it best, the
+    coefficients as the ship file has them.
+
+    A replay that starts from the first fix starts off by that fix's noise (and
+    a noisy heading turns the whole track); the six initial-state parameters
+    (u, v, r, x, y, heading at the first sample) fitted to the whole log by
+    least squares are the state the log and the model agree on, with a 1-sigma
+    each.  Returns ``(state (N_STATES,), record)``; ``record`` holds the values
+    and standard errors in interface units and the method.
+    """
+    from dataclasses import replace
+    from ..state import IPSI, IR, IU, IV, IX, IY
+    from .problem import INITIAL_STATE
+    p = FitProblem(ship, [trial], [], environment=environment, prior=False)
+    if depth_m is not None:
+        p.data[0] = replace(p.data[0], depth=float(depth_m))
+    res = fit(p, max_iterations=max_iterations, input_noise=False, progress=progress)
+    x0 = p.data[0].x0.copy()
+    for j, (_, si, _) in enumerate(INITIAL_STATE):
+        x0[si] += res.x[j]
+    std = {si: float(res.std[j]) for j, (_, si, _) in enumerate(INITIAL_STATE)}
+    record = {"method": f"fitted to the whole log (the six initial-state parameters, the "
+                        f"coefficients fixed; {res.iterations} iterations)",
+              "x_m": float(x0[IX]), "y_m": float(x0[IY]),
+              "heading_deg": float(np.degrees(x0[IPSI])), "u_mps": float(x0[IU]),
+              "v_mps": float(x0[IV]), "r_degps": float(np.degrees(x0[IR])),
+              "x_std_m": std[IX], "y_std_m": std[IY], "heading_std_deg": float(np.degrees(std[IPSI])),
+              "u_std_mps": std[IU], "v_std_mps": std[IV], "r_std_degps": float(np.degrees(std[IR])),
+              "converged": bool(res.success)}
+    return x0, record
+
+
 def fit_each_trial(joint: FitResult, max_iterations: int = 50, progress=None,
                    input_noise: bool = True) -> list[FitResult]:
     """Each trial's own fit, side by side in the same simulations, started from the

@@ -32,6 +32,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from ..errors import InputError
+from ..initial_state import SIGMA_FLOOR, noise_sigma
 from ..models import get_model
 from ..replay import (check_depth, declared_depth, initial_state, measured_speed,
                       replay_dt, replay_members)
@@ -42,26 +43,12 @@ from .prior import prior_sigma
 INITIAL_STATE = (("u0", IU, 0.05), ("v0", IV, 0.05), ("r0", IR, 1e-3),
                  ("x0", IX, 1.0), ("y0", IY, 1.0), ("psi0", IPSI, math.radians(0.5)))
 
-SIGMA_FLOOR = {"position": 0.01, "heading": math.radians(0.01), "speed": 0.002}
 
 #: relative forward-difference step (times each parameter's scale)
 FD_STEP = 1e-4
 
 #: residual of a member that diverged (in noise sigmas): large, finite, pushes back
 DIVERGED_RESIDUAL = 1e3
-
-
-def noise_sigma(values: np.ndarray) -> float:
-    """Noise sigma of a sampled channel from the robust scatter of its second
-    differences (white noise: var(d2) = 6 sigma^2; the signal's own curvature is
-    negligible when sampled fast relative to the ship's motion)."""
-    v = np.asarray(values, float)
-    v = v[np.isfinite(v)]
-    if v.size < 5:
-        return math.nan
-    d2 = v[2:] - 2 * v[1:-1] + v[:-2]
-    mad = float(np.median(np.abs(d2 - np.median(d2))))
-    return 1.4826 * mad / math.sqrt(6.0)
 
 
 @dataclass

@@ -34,7 +34,7 @@ from ..errors import InputError
 from ..io.jsonfile import jsonable
 from ..replay import measured_speed
 from .current_estimate import drift_removed, estimate_current_from_turn, turn_centres
-from .problem import SIGMA_FLOOR, noise_sigma
+from ..initial_state import SIGMA_FLOOR, noise_sigma
 from .recognise import recognise
 
 __all__ = ["ship_record", "log_noise", "glitches", "turn_record", "simulate_marks",

@@ -34,6 +34,7 @@ def simulate(
     check_imo: bool = typer.Option(False, "--check-imo", help="Exit 1 if an IMO MSC.137(76) criterion fails."),
     trial: Optional[Path] = typer.Option(None, "--trial", help="Replay this trial log (CSV) instead of a standard manoeuvre."),
     columns: Optional[Path] = typer.Option(None, "--columns", help="Column map YAML for the trial log."),
+    initial: str = typer.Option("fit", "--initial", help="Replay: start from the initial state fit (fitted to the whole log), estimate (over its first window) or log (the first sample)."),
     as_trial: bool = typer.Option(False, "--as-trial", help="Also write the run as a trial log (trial.csv)."),
     noise: Optional[str] = typer.Option(None, "--noise", help="Sensor noise for --as-trial, e.g. gps=1.0,heading=0.1,rudder=0.1."),
     seed: Optional[int] = typer.Option(None, "--seed", help="Seed of the --noise generator."),
@@ -67,7 +68,7 @@ def simulate(
             if as_trial or noise:
                 raise InputError("--as-trial/--noise export a simulated manoeuvre; they do not apply to --trial")
             summary, path = replay_to_run(ship, trial, columns=columns, out=out, argv=argv,
-                                          depth_m=depth, environment=env)
+                                          depth_m=depth, environment=env, initial=initial)
         else:
             if columns is not None:
                 raise InputError("--columns applies to --trial logs only")
