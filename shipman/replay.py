@@ -15,13 +15,13 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from .engine import Actuators, SimResult, default_dt, simulate
+from .engine import Actuators, SimResult, default_dt
 from .errors import InputError
 from .initial_state import estimate_initial_state
 from .io.trial import Trial
+from .kernels import simulate_replay
 from .kinematics import water_velocity
 from .models import get_model
-from .programs import MemberSeries
 from .state import IDELTA, IN, IPSI, IR, IU, IV, IX, IY, N_STATES
 
 
@@ -236,9 +236,10 @@ def _replay(ship, trials, member_trial, params, x0, environment, model, inputs, 
         dt = min(replay_dt(ship, trials[k], float(x0[np.flatnonzero(member_trial == k)[0], IU]))
                  for k in present)
     duration = max(float(_rel_time(trials[k])[-1]) for k in present)
-    # half-step records: at twice the log interval they are the log's sample times
-    res = simulate(model, params, x0, MemberSeries(logs), duration, dt, Actuators.from_ship(ship),
-                   environment=environment, t0=0.0, record_half_steps=True)
+    # half-step records: at twice the log interval they are the log's sample times; the
+    # compiled kernel where it applies, else the NumPy engine (shipman.kernels)
+    res = simulate_replay(model, params, x0, logs, duration, dt, Actuators.from_ship(ship),
+                          environment)
     G_all = res.ground_velocity()
     out = {}
     for k in present:

@@ -1,0 +1,40 @@
+"""Column layouts shared by the compiled replay kernel and its NumPy-side packing.
+
+The kernel (:mod:`shipman.kernels.jit`) reads each batch member's prepared
+parameters from one row of a float64 matrix; these tuples name the columns.
+They live here, apart from the jitted code, so that packing and the support
+check import no numba.
+"""
+
+from __future__ import annotations
+
+#: model codes of the kernel
+TANKER, MMG = 0, 1
+
+#: MMG coefficients and geometry after :meth:`shipman.models.mmg.MMG.prepare`
+#: (depth folded in), in the kernel's column order
+MMG_KEYS = ("L", "T", "rho", "R0", "Xvv", "Xvr", "Xrr", "Xvvvv",
+            "Yv", "Yr", "Yvvv", "Yvvr", "Yvrr", "Yrrr",
+            "Nv", "Nr", "Nvvv", "Nvvr", "Nvrr", "Nrrr",
+            "xP", "wP0", "C1", "C2_plus", "C2_minus", "side_asymmetry",
+            "DP", "k0", "k1", "k2", "tP", "HR", "kappa", "epsilon",
+            "gammaR_minus", "gammaR_plus", "lR", "AR", "f_alpha", "tR", "aH", "xR", "xH")
+#: the inverted mass matrix of :meth:`shipman.models.mmg.MMG.inertia`
+MMG_INERTIA_KEYS = ("m_mx", "m_my", "xGm", "inv_m_mx", "a11_det", "a12_det", "a22_det")
+#: constants of :mod:`shipman.physics.hull`, passed per call (not frozen into the cache)
+MMG_HULL_CONSTANTS = ("EPS_R", "U_FLOOR_FROUDE", "U_SIGN_FROUDE", "G")
+MMG_COLUMNS = MMG_KEYS + MMG_INERTIA_KEYS + MMG_HULL_CONSTANTS
+
+#: the Van Berlekom & Goddard thrust and rudder-inflow terms after
+#: :meth:`shipman.models.vbg_tanker.VBGTanker.prepare`
+TANKER_KEYS = ("T_uu", "T_un", "T_nn", "cun", "cnn")
+
+#: Blendermann windage of :class:`shipman.environment.wind.Windage`, in column order
+WINDAGE_KEYS = ("rho_air", "AF_m2", "AL_m2", "Loa_m", "sL_m", "sH_m", "CDt", "CDl_AF_bow",
+                "CDl_AF_stern", "delta", "kappa")
+
+#: force-effect kinds of the kernel
+STEADY_FORCE, WIND = 0, 1
+
+#: failure codes of the kernel (0: none)
+ABSURD, INVALID = 1, 2
