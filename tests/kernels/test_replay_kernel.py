@@ -1,0 +1,308 @@
+"""The compiled replay kernel agrees with the NumPy engine, and falls back where it must.
+
+The NumPy engine (:func:`shipman.engine.simulate`) is the reference.  Every bundled
+trial is replayed with its ship through both, with per-member coefficients and
+water depths and with currents, steady forces and winds; states must agree to
+1e-10 of their scale (positions: of the track length), members must fail at
+the same instant for the same reason, and unsupported cases must give the
+engine's result exactly.
+"""
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from shipman import kernels
+from shipman.engine import Actuators, simulate
+from shipman.environment import Environment, parse_waves
+from shipman.environment.current import Current, TableCurrent
+from shipman.environment.steady_force import SteadyForce
+from shipman.environment.wind import LoggedWind, MemberWind, Wind
+from shipman.errors import InputError
+from shipman.io.ship import load_ship
+from shipman.io.trial import read_trial
+from shipman.models import get_model
+from shipman.programs import MemberSeries
+from shipman.replay import initial_state, replay, replay_dt
+from shipman.state import IDELTA, IN, IP, IPHI, IPSI, IR, IU, IV, IX, IY
+
+ROOT = Path(__file__).resolve().parents[2]
+TRIALS = sorted((ROOT / "trials" / "concealed").glob("*.csv")) + \
+    sorted((ROOT / "trials" / "tran2014").glob("*.csv"))
+FRT_RUN = ROOT.parent / "shared" / "data" / "frt-ds-esso" / "data" / "turning" / \
+    "turn_14-Sep-2020_14_16_04.csv"
+FRT_COLUMNS = ROOT / "trials" / "frt-ds-esso" / "columns.yaml"
+B = 4
+TOL = 1e-10
+
+needs_numba = pytest.mark.skipif(not kernels.numba_available(),
+                                 reason='numba is not installed (pip install -e ".[fast]")')
+
+
+# --------------------------------------------------------------------------- helpers
+def _ship_of(trial_path):
+    side = yaml.safe_load(trial_path.with_suffix(".yaml").read_text())
+    return load_ship(ROOT / side["trial"]["ship"])
+
+
+def _case(ship, trial, batch=B, seed=0, depth=True):
+    """Model, per-member parameters, initial states, logs, duration and step of a replay."""
+    model = get_model(ship.model)
+    P = dict(model.parameters(ship))
+    rng = np.random.default_rng(seed)
+    for k, v in ship.coefficients.items():       # every coefficient differs between members
+        if k in P and isinstance(P[k], float):
+            f = 1.0 + 0.02 * rng.standard_normal(batch)
+            f[0] = 1.0
+            P[k] = P[k] * f
+    if depth:
+        T = float(ship.particulars["T_m"])
+        P["depth"] = np.array([np.inf, 4.0 * T, 2.0 * T, 1.3 * T, 1.6 * T, 3 * T][:batch])
+    x0, _ = initial_state(trial)
+    X0 = np.repeat(x0[None], batch, axis=0)
+    rel = trial.time - trial.time[0]
+    logs = [(rel, trial.delta, trial.n)] * batch
+    return model, P, X0, logs, float(rel[-1]), replay_dt(ship, trial, float(x0[IU]))
+
+
+def _engine(model, P, X0, logs, duration, dt, env=None):
+    return simulate(model, P, X0, MemberSeries(logs), duration, dt, Actuators(1.0, 1.0),
+                    environment=env, t0=0.0, record_half_steps=True)
+
+
+def _kernel(model, P, X0, logs, duration, dt, env=None):
+    from shipman.kernels.driver import simulate_compiled
+    res = simulate_compiled(model, P, X0, logs, duration, dt, env)
+    assert res is not None and res.info.get("kernel") == "numba"
+    return res
+
+
+def _scales(S, L):
+    """Per-column scales of one member's records (finite rows)."""
+    path = float(np.sum(np.hypot(np.diff(S[:, IX]), np.diff(S[:, IY]))))
+    speed = float(np.max(np.hypot(S[:, IU], S[:, IV])))
+    return {IX: max(path, L), IY: max(path, L), IU: speed, IV: speed,
+            IR: max(float(np.max(np.abs(S[:, IR]))), speed / L),
+            IPSI: max(1.0, float(np.ptp(S[:, IPSI]))), IP: 1.0, IPHI: 1.0}
+
+
+def assert_agree(a, b, L):
+    """``b`` (kernel) agrees with ``a`` (engine); returns the largest relative difference."""
+    assert np.array_equal(a.time, b.time)
+    assert a.states.shape == b.states.shape and a.dt == b.dt
+    assert np.array_equal(np.isnan(a.states), np.isnan(b.states))
+    worst = 0.0
+    for i in range(a.batch):
+        Sa, Sb = a.states[i], b.states[i]
+        fin = np.isfinite(Sa[:, IU])
+        if fin.sum() < 2:
+            continue
+        for col, s in _scales(Sa[fin], L).items():
+            d = float(np.max(np.abs(Sa[fin, col] - Sb[fin, col]))) / s
+            assert d <= TOL, (i, col, d)
+            worst = max(worst, d)
+        assert np.array_equal(Sa[fin][:, [IDELTA, IN]], Sb[fin][:, [IDELTA, IN]])
+    for sa, sb in zip(a.status, b.status):
+        assert (sa.ok, sa.reason, sa.t, sa.stopped) == (sb.ok, sb.reason, sb.t, sb.stopped)
+        if sa.state is not None:
+            va = np.array(list(sa.state.values()))
+            vb = np.array(list(sb.state.values()))
+            assert np.allclose(va, vb, rtol=1e-8, atol=1e-12, equal_nan=True)
+    if a.current is None:
+        assert b.current is None
+    else:
+        for ca, cb in zip(a.current, b.current):
+            assert np.array_equal(np.broadcast_to(ca, cb.shape), cb)
+    return worst
+
+
+def _environment(kind, ship, trial, x0, batch=B):
+    """The effects of a variant, scaled to the ship (speed U, length L, mass m)."""
+    U = float(np.hypot(x0[IU], x0[IV])) or 1.0
+    L = float(ship.L)
+    m = float(ship.mass_kg)
+    T = float(trial.time[-1] - trial.time[0])
+    k = np.arange(batch, dtype=float)
+    if kind == "currents":
+        const = Current(speed_mps=0.08 * U * k, set_deg=40.0 + 70.0 * k)
+        table = TableCurrent([0.0, T / 3, T], [0.03 * U, 0.12 * U, 0.06 * U], [30.0, 350.0, 80.0])
+        return Environment([const, table])
+    if kind == "forces":
+        wind = Wind(speed_mps=15.0 * math.sqrt(L / 320.0) * (1.0 + 0.2 * k),
+                    from_deg=300.0 - 50.0 * k)
+        force = SteadyForce(fx_N=2e-4 * m * np.cos(k), fy_N=2e-4 * m * np.sin(k + 1.0))
+        current = Current(speed_mps=0.05 * U, set_deg=120.0)
+        return Environment.for_ship(ship, [current, force, wind])
+    return None
+
+
+# --------------------------------------------------------------------------- agreement
+@needs_numba
+@pytest.mark.parametrize("kind", ["calm", "currents", "forces"])
+@pytest.mark.parametrize("path", TRIALS, ids=[f"{p.parent.name}/{p.stem}" for p in TRIALS])
+def test_bundled_trials_agree(path, kind):
+    ship = _ship_of(path)
+    trial = read_trial(path)
+    model, P, X0, logs, duration, dt = _case(ship, trial)
+    env = _environment(kind, ship, trial, X0[0])
+    a = _engine(model, P, X0, logs, duration, dt, env)
+    b = _kernel(model, P, X0, logs, duration, dt, env)
+    assert all(s.ok for s in a.status)
+    assert_agree(a, b, float(ship.L))
+
+
+@needs_numba
+def test_logged_wind_agrees():
+    path = ROOT / "trials" / "concealed" / "wind_logged.csv"
+    ship = _ship_of(path)
+    trial = read_trial(path)
+    model, P, X0, logs, duration, dt = _case(ship, trial)
+    env = Environment.for_ship(ship, [LoggedWind(scale=np.array([1.0, 0.5, 1.5, 2.0]))])
+    for e in (env.for_trial(trial), env.for_members([trial] * B)):
+        assert_agree(_engine(model, P, X0, logs, duration, dt, e),
+                     _kernel(model, P, X0, logs, duration, dt, e), float(ship.L))
+
+
+@needs_numba
+@pytest.mark.skipif(not FRT_RUN.exists(), reason=f"real data not present: {FRT_RUN}")
+def test_real_free_running_run_agrees():
+    """10-Hz FRT-DS-ESSO turning run: true wind, apparent wind, and both mixed per member."""
+    ship = load_ship(ROOT / "ships" / "esso_osaka_model.yaml")
+    trial = read_trial(FRT_RUN, columns=FRT_COLUMNS)
+    model, P, X0, logs, duration, dt = _case(ship, trial, depth=False)
+    true = Environment.for_ship(ship, [LoggedWind()]).for_trial(trial)
+    rel = Environment.for_ship(ship, [LoggedWind(prefer="relative")]).for_trial(trial)
+    mixed = Environment([MemberWind([true["wind_series"], rel["relative_wind"]] * 2,
+                                    scale=np.array([1.0, 1.0, 0.5, 1.5]))]).bind(ship)
+    for env in (None, true, rel, mixed):
+        assert_agree(_engine(model, P, X0, logs, duration, dt, env),
+                     _kernel(model, P, X0, logs, duration, dt, env), float(ship.L))
+
+
+def _astern_trial(tmp_path):
+    """The first 300 s of the Tran et al. turning trial at full astern: the tanker stalls."""
+    frame = (ROOT / "trials" / "tran2014" / "turning.csv").read_text().splitlines()
+    i = frame[0].split(",").index("rpm")
+    rows = [r.split(",") for r in frame[1:301]]
+    for r in rows:
+        r[i] = "-80"
+    bad = tmp_path / "astern.csv"
+    bad.write_text("\n".join([frame[0]] + [",".join(r) for r in rows]) + "\n")
+    return read_trial(bad)
+
+
+@needs_numba
+def test_diverging_members_fail_at_the_same_instant(tmp_path):
+    ship = load_ship(ROOT / "ships" / "esso_190k.yaml")
+    zig = read_trial(ROOT / "trials" / "tran2014" / "zigzag.csv")
+    ast = _astern_trial(tmp_path)
+    model, P, _, _, _, _ = _case(ship, zig, depth=False)
+    trials = [zig, ast, zig, ast]
+    X0 = np.array([initial_state(t)[0] for t in trials])
+    logs = [(t.time - t.time[0], t.delta, t.n) for t in trials]
+    duration = max(float(t.time[-1] - t.time[0]) for t in trials)
+    dt = min(replay_dt(ship, t, float(X0[0, IU])) for t in trials)
+    a = _engine(model, P, X0, logs, duration, dt)
+    assert [s.ok for s in a.status] == [True, False, True, False]
+    assert_agree(a, _kernel(model, P, X0, logs, duration, dt), float(ship.L))
+    # all members fail: the records end where the engine's loop ends
+    sub = {k: (v[[1, 3]] if isinstance(v, np.ndarray) else v) for k, v in P.items()}
+    a = _engine(model, sub, X0[[1, 3]], logs[1::2], duration, dt)
+    assert a.time.size < 2 * math.ceil(duration / dt - 1e-9) + 1
+    assert_agree(a, _kernel(model, sub, X0[[1, 3]], logs[1::2], duration, dt), float(ship.L))
+
+
+@needs_numba
+def test_invalid_members_at_the_start():
+    """Grounded MMG members and a tanker going astern are refused at t = 0, as by the engine."""
+    path = ROOT / "trials" / "concealed" / "rudder_bias.csv"
+    ship = _ship_of(path)
+    trial = read_trial(path)
+    model, P, X0, logs, duration, dt = _case(ship, trial)
+    P["depth"] = P["depth"] * np.array([1.0, 1.0, 1.0, 0.5])      # member 3 below the draught
+    a = _engine(model, P, X0, logs, 100.0, dt)
+    assert a.status[3].reason.startswith("water depth") and a.status[3].t == 0.0
+    assert_agree(a, _kernel(model, P, X0, logs, 100.0, dt), float(ship.L))
+    ship = load_ship(ROOT / "ships" / "esso_190k.yaml")
+    trial = read_trial(ROOT / "trials" / "tran2014" / "zigzag.csv")
+    model, P, X0, logs, duration, dt = _case(ship, trial)
+    X0[:, IU] = -1.0
+    a = _engine(model, P, X0, logs, duration, dt)
+    assert a.time.size == 3 and not any(s.ok for s in a.status)
+    assert_agree(a, _kernel(model, P, X0, logs, duration, dt), float(ship.L))
+
+
+# --------------------------------------------------------------------------- dispatch
+def _equal(a, b):
+    assert np.array_equal(a.time, b.time)
+    assert np.array_equal(a.states, b.states, equal_nan=True)
+    assert [vars(s) for s in a.status] == [vars(s) for s in b.status]
+    assert (a.current is None) == (b.current is None)
+    if a.current is not None:
+        assert all(np.array_equal(x, y) for x, y in zip(a.current, b.current))
+
+
+def _unsupported_cases():
+    zig = read_trial(ROOT / "trials" / "tran2014" / "zigzag.csv")
+    wind = read_trial(ROOT / "trials" / "concealed" / "wind_logged.csv")
+    tanker = load_ship(ROOT / "ships" / "esso_190k.yaml")
+    yield "mmg4", load_ship(ROOT / "ships" / "s175.yaml"), zig, None
+    ou = load_ship(ROOT / "ships" / "esso_osaka_model_ou.yaml")
+    yield "mmg forms", ou, wind, None
+    yield "waves", tanker, zig, Environment.for_ship(tanker, [parse_waves("H=3,T=9,from=000")])
+    isher = Wind(speed_mps=15.0, from_deg=300.0, windage_options={"coefficients": "isherwood"})
+    yield "isherwood wind", tanker, zig, Environment.for_ship(tanker, [isher])
+
+
+@pytest.mark.parametrize("name", ["mmg4", "mmg forms", "waves", "isherwood wind"])
+def test_unsupported_cases_fall_back_to_the_engine(name):
+    _, ship, trial, env = next(c for c in _unsupported_cases() if c[0] == name)
+    model, P, X0, logs, _, dt = _case(ship, trial, batch=2, depth=False)
+    assert not kernels.use_kernel(model, P, env)
+    a = _engine(model, P, X0, logs, 200.0, dt, env)
+    b = kernels.simulate_replay(model, P, X0, logs, 200.0, dt, Actuators(1.0, 1.0), env)
+    assert "kernel" not in b.info
+    _equal(a, b)
+
+
+def test_numpy_path_is_the_engine_bit_for_bit(monkeypatch):
+    ship = load_ship(ROOT / "ships" / "kvlcc2.yaml")
+    trial = read_trial(ROOT / "trials" / "concealed" / "current_turning.csv")
+    monkeypatch.setenv(kernels.KERNEL_VARIABLE, "numpy")
+    rep = replay(ship, trial)
+    x0, _ = initial_state(trial)
+    model = get_model(ship.model)
+    rel = trial.time - trial.time[0]
+    ref = _engine(model, model.parameters(ship), x0, [(rel, trial.delta, trial.n)],
+                  float(rel[-1]), replay_dt(ship, trial, float(x0[IU])))
+    assert "kernel" not in rep.result.info
+    _equal(ref, rep.result)
+    if kernels.numba_available():
+        monkeypatch.setenv(kernels.KERNEL_VARIABLE, "auto")
+        fast = replay(ship, trial)
+        assert fast.result.info.get("kernel") == "numba"
+        assert np.max(np.abs(fast.states[:, :, IX] - rep.states[:, :, IX])) < 1e-6
+
+
+def test_kernel_choice_is_checked(monkeypatch):
+    monkeypatch.setenv(kernels.KERNEL_VARIABLE, "fortran")
+    with pytest.raises(InputError, match="SHIPMAN_KERNEL"):
+        kernels.kernel_choice()
+    monkeypatch.setenv(kernels.KERNEL_VARIABLE, "numba")
+    monkeypatch.setattr(kernels, "_numba_state", {"ok": False, "error": "No module named 'numba'"})
+    ship = load_ship(ROOT / "ships" / "esso_190k.yaml")
+    with pytest.raises(InputError) as err:
+        replay(ship, read_trial(ROOT / "trials" / "tran2014" / "zigzag.csv"))
+    assert "pip install" in str(err.value) and "\n" not in str(err.value)
+
+
+def test_import_does_not_load_numba():
+    import subprocess
+    import sys
+    code = "import sys, shipman.replay, shipman.cli; print('numba' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         cwd=ROOT, check=True)
+    assert out.stdout.strip() == "False"
