@@ -16,7 +16,7 @@ from ..progress import COUNTER
 from ..programs import MemberSeries
 from ..state import N_STATES, STATE_NAMES
 from . import layout
-from .pack import broadcast_params, model_code, pack_currents, pack_forces, pack_model
+from .pack import broadcast_params, model_code, pack_environment, pack_model
 
 #: the engine's reason for a member frozen by its divergence check (shipman.engine.simulate)
 DIVERGED = "non-finite or absurd state (diverged)"
@@ -45,29 +45,24 @@ def simulate_compiled(model, params, x0, logs, duration: float, dt: float, envir
     program = MemberSeries(logs)
     program.prepare(t0=t0, dt=dt, nsteps=nsteps, batch=B, X0=X)
     times = t0 + np.arange(2 * nsteps + 3) * (dt / 2.0)
-    cur = pack_currents(environment, times, B)
-    if cur is None:
+    packed = pack_environment(environment, times, B, program.dgrid, program.ngrid)
+    if packed is None:
         return None
-    frc = pack_forces(environment, times, B)
+    has_current, varies, grid, eff = packed
     mask, why = model.invalid(X, P)
-    rows, C, inv_mass, grounded = pack_model(code, P, B, mask)
+    rows, grounded = pack_model(code, P, B, mask)
     COUNTER.add(B)
     from .jit import replay_batch          # numba, imported on first use
     rec = np.full((B, 2 * nsteps + 1, N_STATES), np.nan)
     fail_state = np.zeros((B, N_STATES))
     out = np.zeros((B, 4), dtype=np.int64)
     limits = np.array([MAX_SPEED_MPS, MAX_SPEED_MPS, MAX_RATE_RADPS, np.pi / 2])
-    has, varies, cvx, cvy, cax, cay = cur
-    replay_batch(code, X, np.ascontiguousarray(program.dgrid.T),
-                 np.ascontiguousarray(program.ngrid.T), nsteps, float(t0), float(dt),
-                 np.asarray(program.end - 1e-9, dtype=float), limits,
-                 (rows, C, inv_mass, grounded), (has, varies, cvx, cvy, cax, cay),
-                 (frc["kind"], frc["index"], frc["steady"], frc["speed"], frc["frm"],
-                  frc["scale"], frc["apparent"], frc["load_index"], frc["loads"],
-                  frc["windage"]),
-                 rec, fail_state, out)
-    return _result(out, rec, fail_state, why, nsteps, t0, dt, cvx if has else None,
-                   cvy if has else None)
+    replay_batch(code, X, nsteps, float(t0), float(dt),
+                 np.asarray(program.end - 1e-9, dtype=float), limits, rows, grounded, grid, eff,
+                 has_current, varies, rec, fail_state, out)
+    return _result(out, rec, fail_state, why, nsteps, t0, dt,
+                   grid[:, :, layout.GRID_VX] if has_current else None,
+                   grid[:, :, layout.GRID_VY] if has_current else None)
 
 
 def _result(out, rec, fail_state, why, nsteps, t0, dt, cvx, cvy) -> SimResult:

@@ -32,6 +32,13 @@ assert (IU, IV, IR, IX, IY, IPSI, IP, IPHI, IDELTA, IN, N_STATES) == (
     state.IDELTA, state.IN, state.N_STATES)
 
 TANKER, MMG = layout.TANKER, layout.MMG
+TANKER_C, TANKER_INV_MASS = layout.TANKER_C, layout.TANKER_INV_MASS
+(GRID_DELTA, GRID_N, GRID_VX, GRID_VY, GRID_AX, GRID_AY) = (
+    layout.GRID_DELTA, layout.GRID_N, layout.GRID_VX, layout.GRID_VY, layout.GRID_AX, layout.GRID_AY)
+(EFF_KIND, EFF_SPEED, EFF_FROM, EFF_APPARENT, EFF_LOADS, EFF_SCALE, EFF_FX, EFF_FY,
+ EFF_WINDAGE) = (layout.EFF_KIND, layout.EFF_SPEED, layout.EFF_FROM, layout.EFF_APPARENT,
+                 layout.EFF_LOADS, layout.EFF_SCALE, layout.EFF_FX, layout.EFF_FY,
+                 layout.EFF_WINDAGE)
 STEADY_FORCE, WIND = layout.STEADY_FORCE, layout.WIND
 ABSURD, INVALID = layout.ABSURD, layout.INVALID
 _C = {k: i for i, k in enumerate(layout.MMG_COLUMNS)}
@@ -166,11 +173,12 @@ def _mmg_accelerations(u, v, r, delta, n, c, tx, ty, tn):
 
 
 @njit(cache=True)
-def _tanker_accelerations(u, v, r, delta, n, k, C, inv_mass, tx, ty, tn):
+def _tanker_accelerations(u, v, r, delta, n, k, tx, ty, tn):
     """du/dt, dv/dt, dr/dt: shipman.models.vbg_tanker.VBGTanker.accelerations.
 
-    ``k`` holds T_uu, T_un, T_nn, cun, cnn; ``C`` (3, 12) the folded coefficients of
-    VBGTanker.prepare; the features f_k in the order of VBGTanker.TERMS.
+    ``k`` holds T_uu, T_un, T_nn, cun, cnn, then the folded coefficient matrix C
+    (3 x 12) of VBGTanker.prepare and inv_mass (layout.TANKER_KEYS); the
+    features f_k in the order of VBGTanker.TERMS.
     """
     d = -delta
     beta = math.atan(v / u)
@@ -192,29 +200,29 @@ def _tanker_accelerations(u, v, r, delta, n, k, C, inv_mass, tx, ty, tn):
     f9 = u * r
     f10 = cc * abs(beta) * beta * abs(d)
     f11 = av * r
-    out0 = 0.0
-    out1 = 0.0
-    out2 = 0.0
-    for j in range(3):
-        a = (f0 * C[j, 0] + f1 * C[j, 1] + f2 * C[j, 2] + f3 * C[j, 3] + f4 * C[j, 4]
-             + f5 * C[j, 5] + f6 * C[j, 6] + f7 * C[j, 7] + f8 * C[j, 8] + f9 * C[j, 9]
-             + f10 * C[j, 10] + f11 * C[j, 11])
-        if j == 0:
-            out0 = a + tx * inv_mass[0]
-        elif j == 1:
-            out1 = a + ty * inv_mass[1]
-        else:
-            out2 = a + tn * inv_mass[2]
-    return out0, out1, out2
+    a0 = _tanker_row(k, TANKER_C, f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11)
+    a1 = _tanker_row(k, TANKER_C + 12, f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11)
+    a2 = _tanker_row(k, TANKER_C + 24, f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11)
+    # acc + tau[:, (0, 1, 3)] * inv_mass
+    return (a0 + tx * k[TANKER_INV_MASS], a1 + ty * k[TANKER_INV_MASS + 1],
+            a2 + tn * k[TANKER_INV_MASS + 2])
+
+
+@njit(cache=True, inline="always")
+def _tanker_row(k, C, f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11):
+    """One row of F @ C.T (VBGTanker.accelerations), C's row starting at column ``C``."""
+    return (f0 * k[C] + f1 * k[C + 1] + f2 * k[C + 2] + f3 * k[C + 3] + f4 * k[C + 4]
+            + f5 * k[C + 5] + f6 * k[C + 6] + f7 * k[C + 7] + f8 * k[C + 8]
+            + f9 * k[C + 9] + f10 * k[C + 10] + f11 * k[C + 11])
 
 
 # --------------------------------------------------------------------------- environment
 @njit(cache=True)
-def _blendermann_loads(Vr, gamma, scale, w):
+def _blendermann_loads(Vr, gamma, scale, w, o):
     """Body loads X, Y, K, N of an apparent wind: shipman.environment.wind.wind_loads
-    with blendermann_coefficients (``w``: layout.WINDAGE_KEYS)."""
-    rho_air, AF, AL, Loa, sL, sH = w[0], w[1], w[2], w[3], w[4], w[5]
-    CDt, bow, stern, dlt, kappa = w[6], w[7], w[8], w[9], w[10]
+    with blendermann_coefficients (``w[o:]``: layout.WINDAGE_KEYS)."""
+    rho_air, AF, AL, Loa, sL, sH = w[o], w[o + 1], w[o + 2], w[o + 3], w[o + 4], w[o + 5]
+    CDt, bow, stern, dlt, kappa = w[o + 6], w[o + 7], w[o + 8], w[o + 9], w[o + 10]
     # wind.wrap_pi
     gm = _mod(gamma + PI, 2.0 * PI) - PI
     g = abs(gm)
@@ -233,7 +241,7 @@ def _blendermann_loads(Vr, gamma, scale, w):
 
 
 @njit(cache=True)
-def _true_wind_loads(u, v, psi, cx, cy, speed, frm, scale, w):
+def _true_wind_loads(u, v, psi, cx, cy, speed, frm, scale, w, o):
     """shipman.environment.wind.relative_wind, then the Blendermann loads."""
     c = math.cos(psi)
     s = math.sin(psi)
@@ -248,39 +256,38 @@ def _true_wind_loads(u, v, psi, cx, cy, speed, frm, scale, w):
     ey = wy - gy
     ua = ex * c + ey * s
     va = -ex * s + ey * c
-    return _blendermann_loads(math.hypot(ua, va), math.atan2(-va, -ua), scale, w)
+    return _blendermann_loads(math.hypot(ua, va), math.atan2(-va, -ua), scale, w, o)
 
 
-@njit(cache=True)
-def _forces(i, kh, u, v, psi, cx, cy, frc):
-    """Sum of the body loads X, Y, K, N of the force effects in their order:
-    shipman.environment.PreparedEnvironment.forces."""
-    kind, index, steady, wspeed, wfrm, wscale, wapp, load_index, loads, windage = frc
+@njit(cache=True, inline="always")
+def _forces(kh, u, v, psi, cx, cy, grid, eff):
+    """Sum of the body loads X, Y, K, N of the member's force effects ``eff`` (rows in
+    layout order), as shipman.environment.PreparedEnvironment.forces adds them."""
     tx = 0.0
     ty = 0.0
     tk = 0.0
     tn = 0.0
-    for e in range(kind.shape[0]):
-        j = index[e]
-        if kind[e] == STEADY_FORCE:
+    for e in range(eff.shape[0]):
+        if eff[e, EFF_KIND] == STEADY_FORCE:
             # environment.steady_force.steady_force_body
-            fx = steady[j, i, 0]
-            fy = steady[j, i, 1]
+            fx = eff[e, EFF_FX]
+            fy = eff[e, EFF_FY]
             c = math.cos(psi)
             s = math.sin(psi)
             tx += fx * c + fy * s
             ty += -fx * s + fy * c
-        elif wapp[j, i]:
-            # a logged apparent wind: wind._TabulatedApparentWind / _TabulatedMemberWind
-            sc = wscale[j, i]
-            a = load_index[j]
-            tx += loads[a, i, kh, 0] * sc
-            ty += loads[a, i, kh, 1] * sc
-            tk += loads[a, i, kh, 2] * sc
-            tn += loads[a, i, kh, 3] * sc
+        elif eff[e, EFF_APPARENT] != 0.0:
+            # a logged apparent wind: wind._TabulatedApparentWind, _TabulatedMemberWind
+            sc = eff[e, EFF_SCALE]
+            a = int(eff[e, EFF_LOADS])
+            tx += grid[kh, a] * sc
+            ty += grid[kh, a + 1] * sc
+            tk += grid[kh, a + 2] * sc
+            tn += grid[kh, a + 3] * sc
         else:
-            fx, fy, fk, fn = _true_wind_loads(u, v, psi, cx, cy, wspeed[j, i, kh],
-                                              wfrm[j, i, kh], wscale[j, i], windage[j])
+            fx, fy, fk, fn = _true_wind_loads(u, v, psi, cx, cy, grid[kh, int(eff[e, EFF_SPEED])],
+                                              grid[kh, int(eff[e, EFF_FROM])], eff[e, EFF_SCALE],
+                                              eff[e], EFF_WINDAGE)
             tx += fx
             ty += fy
             tk += fk
@@ -289,142 +296,152 @@ def _forces(i, kh, u, v, psi, cx, cy, frc):
 
 
 # --------------------------------------------------------------------------- integration
-@njit(cache=True)
-def _rhs(code, i, kh, X, delta, n, mdl, cur, frc, dX):
-    """State derivative of member ``i`` at half step ``kh``: shipman.engine._Stepper.rhs."""
-    rows, C, inv_mass, grounded = mdl
-    has_current, varies, cvx, cvy, cax, cay = cur
-    u = X[IU]
-    v = X[IV]
-    r = X[IR]
-    psi = X[IPSI]
-    cx = cvx[i, kh] if has_current else 0.0
-    cy = cvy[i, kh] if has_current else 0.0
-    tx, ty, tk, tn = _forces(i, kh, u, v, psi, cx, cy, frc)
+# rows of a member's work array: the state, a stage's state, the stages k1..k4, the
+# mid-step state
+W_S, W_STAGE, W_K1, W_MID = 0, 1, 2, 6
+
+
+@njit(cache=True, inline="always")
+def _rhs(code, kh, W, src, dst, c, grid, eff, has_current, varies):
+    """State derivative of the state in row ``src`` of ``W`` at half step ``kh``, into
+    row ``dst``: shipman.engine._Stepper.rhs (``c``: the member's model parameters,
+    ``grid`` its inputs and current on the half steps, ``eff`` its force effects)."""
+    u = W[src, IU]
+    v = W[src, IV]
+    r = W[src, IR]
+    psi = W[src, IPSI]
+    cx = grid[kh, GRID_VX]
+    cy = grid[kh, GRID_VY]
+    tx, ty, tk, tn = _forces(kh, u, v, psi, cx, cy, grid, eff)
+    delta = grid[kh, GRID_DELTA]
+    n = grid[kh, GRID_N]
     if code == TANKER:
-        du, dv, dr = _tanker_accelerations(u, v, r, delta, n, rows[i], C[i], inv_mass[i],
-                                           tx, ty, tn)
+        du, dv, dr = _tanker_accelerations(u, v, r, delta, n, c, tx, ty, tn)
     else:
-        du, dv, dr = _mmg_accelerations(u, v, r, delta, n, rows[i], tx, ty, tn)
-    c = math.cos(psi)
-    s = math.sin(psi)
-    dX[IU] = du
-    dX[IV] = dv
-    dX[IR] = dr
-    dX[IP] = 0.0
-    dX[IX] = u * c - v * s
-    dX[IY] = u * s + v * c
+        du, dv, dr = _mmg_accelerations(u, v, r, delta, n, c, tx, ty, tn)
+    cs = math.cos(psi)
+    sn = math.sin(psi)
+    dx = u * cs - v * sn
+    dy = u * sn + v * cs
     if has_current:
-        dX[IX] += cx
-        dX[IY] += cy
+        dx += cx
+        dy += cy
         if varies:
-            ax = cax[i, kh]
-            ay = cay[i, kh]
+            ax = grid[kh, GRID_AX]
+            ay = grid[kh, GRID_AY]
             # water-relative velocity of an unsteady current: -R^T dVc/dt
-            dX[IU] -= ax * c + ay * s
-            dX[IV] -= -ax * s + ay * c
-    dX[IPSI] = r
-    dX[IPHI] = X[IP]
-    dX[IDELTA] = 0.0
-    dX[IN] = 0.0
+            du -= ax * cs + ay * sn
+            dv -= -ax * sn + ay * cs
+    W[dst, IU] = du
+    W[dst, IV] = dv
+    W[dst, IR] = dr
+    W[dst, IX] = dx
+    W[dst, IY] = dy
+    W[dst, IPSI] = r
+    W[dst, IP] = 0.0
+    W[dst, IPHI] = W[src, IP]
+    W[dst, IDELTA] = 0.0
+    W[dst, IN] = 0.0
 
 
-@njit(cache=True)
-def _failure(code, i, X, limits, grounded):
-    """0, ABSURD or INVALID: shipman.engine._absurd, then Model.invalid."""
-    if not (abs(X[IU]) <= limits[0] and abs(X[IV]) <= limits[1] and abs(X[IR]) <= limits[2]
-            and abs(X[IPHI]) <= limits[3]):
+@njit(cache=True, inline="always")
+def _step(code, k, dt, W, c, grid, eff, has_current, varies):
+    """One RK4 step of ``W[W_S]`` into ``W[W_STAGE]`` (the new state) and ``W[W_MID]``
+    (the dense output at the middle): shipman.engine._Stepper.step.  The four stages
+    share one call site of the right-hand side, which keeps the compiled code small."""
+    h2 = dt / 2.0
+    kh = 2 * k
+    src = W_S
+    for st in range(4):
+        _rhs(code, kh + (st + 1) // 2, W, src, W_K1 + st, c, grid, eff, has_current, varies)
+        if st < 3:
+            a = dt if st == 2 else h2
+            for j in range(N_STATES):
+                W[W_STAGE, j] = W[W_S, j] + a * W[W_K1 + st, j]
+            src = W_STAGE
+    w6 = dt / 6.0
+    for j in range(N_STATES):
+        x = W[W_S, j]
+        k1 = W[W_K1, j]
+        k2 = W[W_K1 + 1, j]
+        k3 = W[W_K1 + 2, j]
+        k4 = W[W_K1 + 3, j]
+        W[W_STAGE, j] = x + w6 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        # RK4 dense output at theta = 1/2: b = (5/24, 1/6, 1/6, -1/24)
+        W[W_MID, j] = x + dt * ((5.0 / 24.0) * k1 + (1.0 / 6.0) * (k2 + k3) - (1.0 / 24.0) * k4)
+    W[W_STAGE, IDELTA] = grid[kh + 2, GRID_DELTA]
+    W[W_STAGE, IN] = grid[kh + 2, GRID_N]
+    W[W_MID, IDELTA] = grid[kh + 1, GRID_DELTA]
+    W[W_MID, IN] = grid[kh + 1, GRID_N]
+
+
+@njit(cache=True, inline="always")
+def _failure(code, grounded, W, row, limits):
+    """0, ABSURD or INVALID for the state in row ``row``: shipman.engine._absurd, then
+    Model.invalid (``grounded``: the member's depth is at or below the draught)."""
+    if not (abs(W[row, IU]) <= limits[0] and abs(W[row, IV]) <= limits[1]
+            and abs(W[row, IR]) <= limits[2] and abs(W[row, IPHI]) <= limits[3]):
         return ABSURD
     if code == TANKER:
-        if X[IU] <= 0.0:
+        if W[row, IU] <= 0.0:
             return INVALID
-    elif grounded[i]:
+    elif grounded:
         return INVALID
     return 0
 
 
 @njit(cache=True)
-def _step(code, i, k, dt, X, dg, ng, mdl, cur, frc, K, Xs, Xn, Xm):
-    """One RK4 step with dense output at its middle: shipman.engine._Stepper.step.
-
-    ``K`` (4, N_STATES) receives the stages k1..k4; the four stages share one
-    call site of the right-hand side (which keeps the compiled code small).
-    """
-    h2 = dt / 2.0
-    kh = 2 * k
+def _member(code, x0, nsteps, t0, dt, end_thr, limits, c, grounded, grid, eff, has_current,
+            varies, rec, state):
+    """Replay one member; returns ``(failure code, failure step, stop step, last step)``
+    (failure step -1: at t0; stop step -1: never stopped).  ``state`` receives the
+    failing state, ``rec`` (2 nsteps + 1, N_STATES) the records."""
+    W = np.empty((7, N_STATES))
     for j in range(N_STATES):
-        Xs[j] = X[j]
-    for st in range(4):
-        if st > 0:
-            a = dt if st == 3 else h2
-            for j in range(N_STATES):
-                Xs[j] = X[j] + a * K[st - 1, j]
-        q = kh + (st + 1) // 2
-        _rhs(code, i, q, Xs, dg[q], ng[q], mdl, cur, frc, K[st])
-    w6 = dt / 6.0
-    for j in range(N_STATES):
-        Xn[j] = X[j] + w6 * (K[0, j] + 2.0 * K[1, j] + 2.0 * K[2, j] + K[3, j])
-        # RK4 dense output at theta = 1/2: b = (5/24, 1/6, 1/6, -1/24)
-        Xm[j] = X[j] + dt * ((5.0 / 24.0) * K[0, j] + (1.0 / 6.0) * (K[1, j] + K[2, j])
-                             - (1.0 / 24.0) * K[3, j])
-    Xn[IDELTA] = dg[kh + 2]
-    Xn[IN] = ng[kh + 2]
-    Xm[IDELTA] = dg[kh + 1]
-    Xm[IN] = ng[kh + 1]
-
-
-@njit(cache=True)
-def _copy(dst, src):
-    for j in range(N_STATES):
-        dst[j] = src[j]
-
-
-@njit(cache=True)
-def _member(code, i, x0, dg, ng, nsteps, t0, dt, end_thr, limits, mdl, cur, frc, rec, state):
-    """Replay member ``i``; returns ``(failure code, failure step, stop step, last step)``
-    (step -1: at t0; -1 stop step: never stopped).  ``state`` receives the failing state."""
-    grounded = mdl[3]
-    X = np.empty(N_STATES)
-    Xs = np.empty(N_STATES)
-    Xn = np.empty(N_STATES)
-    Xm = np.empty(N_STATES)
-    K = np.empty((4, N_STATES))
-    _copy(X, x0)
-    f = _failure(code, i, X, limits, grounded)
+        W[W_S, j] = x0[j]
+    f = _failure(code, grounded, W, W_S, limits)
     if f:
-        _copy(state, X)
+        for j in range(N_STATES):
+            state[j] = W[W_S, j]
         return f, -1, -1, -1
-    X[IDELTA] = dg[0]
-    X[IN] = ng[0]
-    _copy(rec[0], X)
+    W[W_S, IDELTA] = grid[0, GRID_DELTA]
+    W[W_S, IN] = grid[0, GRID_N]
+    for j in range(N_STATES):
+        rec[0, j] = W[W_S, j]
     for k in range(nsteps):
-        _step(code, i, k, dt, X, dg, ng, mdl, cur, frc, K, Xs, Xn, Xm)
-        f = _failure(code, i, Xn, limits, grounded)
+        _step(code, k, dt, W, c, grid, eff, has_current, varies)
+        f = _failure(code, grounded, W, W_STAGE, limits)
         if f:
-            _copy(state, Xn)
+            for j in range(N_STATES):
+                state[j] = W[W_STAGE, j]
             return f, k, -1, k
-        _copy(X, Xn)
-        _copy(rec[2 * k + 1], Xm)
-        _copy(rec[2 * k + 2], X)
+        for j in range(N_STATES):
+            W[W_S, j] = W[W_STAGE, j]
+            rec[2 * k + 1, j] = W[W_MID, j]
+            rec[2 * k + 2, j] = W[W_S, j]
         # programs.MemberSeries.done: members whose log has ended stop
         tn = (t0 + k * dt) + dt
-        if tn >= end_thr[i]:
+        if tn >= end_thr:
             return 0, -1, k, k
     return 0, -1, -1, nsteps - 1
 
 
 @njit(cache=True)
-def replay_batch(code, x0, dgrid, ngrid, nsteps, t0, dt, end_thr, limits, mdl, cur, frc,
-                 rec, fail_state, out):
-    """Replay every member of the batch (layout of the arguments: :mod:`.driver`).
+def replay_batch(code, x0, nsteps, t0, dt, end_thr, limits, rows, grounded, grid, eff,
+                 has_current, varies, rec, fail_state, out):
+    """Replay every member of the batch (arguments: :func:`shipman.kernels.driver.simulate_compiled`).
 
-    ``rec`` (B, 2 nsteps + 1, N_STATES) NaN-filled receives the records,
-    ``fail_state`` (B, N_STATES) the failing states, ``out`` (B, 4) the
-    failure code, failure step, stop step and last active step of each member.
+    ``rows`` (B, k) the members' model parameters, ``grid`` (B, n_grid, k) their
+    inputs, current and winds on the half steps, ``eff`` (B, n_e, k) their force
+    effects (columns: :mod:`shipman.kernels.layout`).  ``rec`` (B, 2 nsteps + 1,
+    N_STATES) NaN-filled receives the records, ``fail_state`` (B, N_STATES) the
+    failing states, ``out`` (B, 4) the failure code, failure step, stop step and
+    last active step of each member.
     """
     for i in range(x0.shape[0]):
-        a, b, c, d = _member(code, i, x0[i], dgrid[i], ngrid[i], nsteps, t0, dt, end_thr,
-                             limits, mdl, cur, frc, rec[i], fail_state[i])
+        a, b, c, d = _member(code, x0[i], nsteps, t0, dt, end_thr[i], limits, rows[i],
+                             grounded[i], grid[i], eff[i], has_current, varies, rec[i],
+                             fail_state[i])
         out[i, 0] = a
         out[i, 1] = b
         out[i, 2] = c

@@ -26,15 +26,32 @@ MMG_HULL_CONSTANTS = ("EPS_R", "U_FLOOR_FROUDE", "U_SIGN_FROUDE", "G")
 MMG_COLUMNS = MMG_KEYS + MMG_INERTIA_KEYS + MMG_HULL_CONSTANTS
 
 #: the Van Berlekom & Goddard thrust and rudder-inflow terms after
-#: :meth:`shipman.models.vbg_tanker.VBGTanker.prepare`
+#: :meth:`shipman.models.vbg_tanker.VBGTanker.prepare`; then its coefficient matrix
+#: ``C`` (3 x 12, row-major) from column :data:`TANKER_C` and ``inv_mass`` (3) from
+#: column :data:`TANKER_INV_MASS`
 TANKER_KEYS = ("T_uu", "T_un", "T_nn", "cun", "cnn")
+TANKER_C = len(TANKER_KEYS)
+TANKER_INV_MASS = TANKER_C + 36
+TANKER_COLUMNS = TANKER_INV_MASS + 3
+
+#: columns of a member's time grid (n_grid, k) on the half steps: the imposed rudder
+#: angle and propeller speed, the summed current and its rate; the winds' columns follow
+GRID_DELTA, GRID_N, GRID_VX, GRID_VY, GRID_AX, GRID_AY = range(6)
+GRID_WINDS = 6
+
+#: force-effect kinds of the kernel
+STEADY_FORCE, WIND = 0, 1
+#: columns of a member's effect table (n_effects, k): the kind; for a wind the grid
+#: columns of its true speed and direction, whether its loads are tabulated (a logged
+#: apparent wind) and the grid column of those 4 loads, its scale; for a steady force
+#: its north and east components; then the windage (:data:`WINDAGE_KEYS`)
+(EFF_KIND, EFF_SPEED, EFF_FROM, EFF_APPARENT, EFF_LOADS, EFF_SCALE, EFF_FX, EFF_FY,
+ EFF_WINDAGE) = range(9)
 
 #: Blendermann windage of :class:`shipman.environment.wind.Windage`, in column order
 WINDAGE_KEYS = ("rho_air", "AF_m2", "AL_m2", "Loa_m", "sL_m", "sH_m", "CDt", "CDl_AF_bow",
                 "CDl_AF_stern", "delta", "kappa")
-
-#: force-effect kinds of the kernel
-STEADY_FORCE, WIND = 0, 1
+EFF_COLUMNS = EFF_WINDAGE + len(WINDAGE_KEYS)
 
 #: failure codes of the kernel (0: none)
 ABSURD, INVALID = 1, 2

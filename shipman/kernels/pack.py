@@ -84,147 +84,132 @@ def _column(value, B):
 
 
 def pack_model(code: int, P: Mapping, B: int, invalid_mask: np.ndarray):
-    """Prepared parameters as ``(rows (B, k), matrix C (B, 3, 12), inv_mass (B, 3), grounded (B,))``.
+    """Prepared parameters as ``(rows (B, k), grounded (B,))``.
 
-    ``rows`` holds :data:`~shipman.kernels.layout.MMG_COLUMNS` or
-    :data:`~shipman.kernels.layout.TANKER_KEYS`; ``C`` and ``inv_mass`` are the
-    tanker's (placeholders for MMG); ``grounded`` the MMG members the model
-    calls invalid whatever their state (depth at or below the draught).
+    ``rows`` holds :data:`~shipman.kernels.layout.MMG_COLUMNS`, or the tanker's
+    :data:`~shipman.kernels.layout.TANKER_KEYS`, ``C`` and ``inv_mass``;
+    ``grounded`` the MMG members the model calls invalid whatever their state
+    (depth at or below the draught).
     """
     if code == layout.TANKER:
-        rows = np.stack([_column(P[k], B) for k in layout.TANKER_KEYS], axis=1)
-        C = np.ascontiguousarray(np.broadcast_to(P["C"], (B, 3, 12)), dtype=float)
-        inv_mass = np.ascontiguousarray(np.broadcast_to(P["inv_mass"], (B, 3)), dtype=float)
+        cols = [_column(P[k], B)[:, None] for k in layout.TANKER_KEYS]
+        cols.append(np.broadcast_to(np.asarray(P["C"], float), (B, 3, 12)).reshape(B, 36))
+        cols.append(np.broadcast_to(np.asarray(P["inv_mass"], float), (B, 3)))
         grounded = np.zeros(B, dtype=np.bool_)
     else:
         inertia = P["_inertia"]
-        cols = [_column(P.get(k, 1.0) if k == "side_asymmetry" else P[k], B)
+        cols = [_column(P.get(k, 1.0) if k == "side_asymmetry" else P[k], B)[:, None]
                 for k in layout.MMG_KEYS]
-        cols += [_column(inertia[k], B) for k in layout.MMG_INERTIA_KEYS]
-        cols += [_column(getattr(hull, k), B) for k in layout.MMG_HULL_CONSTANTS]
-        rows = np.stack(cols, axis=1)
-        C = np.zeros((1, 3, 12))
-        inv_mass = np.zeros((1, 3))
+        cols += [_column(inertia[k], B)[:, None] for k in layout.MMG_INERTIA_KEYS]
+        cols += [_column(getattr(hull, k), B)[:, None] for k in layout.MMG_HULL_CONSTANTS]
         grounded = np.ascontiguousarray(invalid_mask, dtype=np.bool_)
-    return np.ascontiguousarray(rows), C, inv_mass, grounded
+    return np.ascontiguousarray(np.concatenate(cols, axis=1)), grounded
 
 
-def _grid(a, n_grid, B):
-    """A value constant in time, scalar or (B,), as ``(B, n_grid)``."""
+def _on_grid(a, n_grid, B):
+    """A series tabulated on the grid, (n_grid,) or (n_grid, B), as ``(B, n_grid)``."""
     a = np.asarray(a, dtype=float)
-    return np.ascontiguousarray(np.broadcast_to(a, (n_grid, B)).T)
-
-
-def _time_grid(a, n_grid, B):
-    """A tabulated series (n_grid,) or (n_grid, B) as ``(B, n_grid)``."""
-    a = np.asarray(a, dtype=float)
-    if a.ndim == 1:
+    if a.ndim == 1 and a.shape[0] == n_grid:
         a = a[:, None]
-    return np.ascontiguousarray(np.broadcast_to(a, (n_grid, B)).T)
+    return np.broadcast_to(a, (n_grid, B)).T
 
 
-def pack_currents(environment, times: np.ndarray, B: int):
-    """The summed current on the grid, as :class:`~shipman.environment.PreparedEnvironment`
-    sums it: ``(has, varies, vx, vy, ax, ay)`` with ``(B, n_grid)`` arrays.
-
-    Returns None when a prepared current is not a grid (the NumPy engine then runs).
-    """
+def _currents(environment, times, B, grid):
+    """The summed current and its rate into ``grid`` (B, n_grid, k), summed as
+    :class:`~shipman.environment.PreparedEnvironment` sums them; ``(has, varies)``,
+    or None when a prepared current is not a grid (the NumPy engine then runs)."""
     n = times.size
     vx = np.zeros((B, n))
     vy = np.zeros((B, n))
     ax = np.zeros((B, n))
     ay = np.zeros((B, n))
-    currents = [e for e in (environment.effects if environment is not None else ())
-                if e.provides_current]
+    currents = [e for e in environment.effects if e.provides_current]
     for e in currents:
         g = e.prepare(times, B)
         if not isinstance(g, GridCurrent):
             return None
         if g.constant:
-            vx = vx + _grid(g.vx, n, B)
-            vy = vy + _grid(g.vy, n, B)
+            vx = vx + np.broadcast_to(np.asarray(g.vx, float), (B,))[:, None]
+            vy = vy + np.broadcast_to(np.asarray(g.vy, float), (B,))[:, None]
         else:
-            vx = vx + _time_grid(g.vx, n, B)
-            vy = vy + _time_grid(g.vy, n, B)
+            vx = vx + _on_grid(g.vx, n, B)
+            vy = vy + _on_grid(g.vy, n, B)
         if e.varies and g.ax is not None:
-            ax = ax + _time_grid(g.ax, n, B)
-            ay = ay + _time_grid(g.ay, n, B)
-    varies = any(e.varies for e in currents)
-    return bool(currents), varies, vx, vy, ax, ay
-
-
-def _windage_row(w):
-    return np.array([w.rho_air, w.AF_m2, w.AL_m2, w.Loa_m, w.sL_m, w.sH_m, w.CDt, w.CDl_AF_bow,
-                     w.CDl_AF_stern, w.delta, w.kappa], dtype=float)
+            ax = ax + _on_grid(g.ax, n, B)
+            ay = ay + _on_grid(g.ay, n, B)
+    for col, a in ((layout.GRID_VX, vx), (layout.GRID_VY, vy), (layout.GRID_AX, ax),
+                   (layout.GRID_AY, ay)):
+        grid[:, :, col] = a
+    return bool(currents), any(e.varies for e in currents)
 
 
 def _wind_tables(e, times, B):
-    """``(speed, from (B, n_grid), apparent loads (B, n_grid, 4) or None, apparent (B,))``
-    of a wind effect, from its prepared form (:mod:`shipman.environment.wind`)."""
+    """``(speed, from (B, n_grid), unscaled apparent loads (B, n_grid, 4) or None,
+    apparent (B,))`` of a wind effect, from its prepared form (:mod:`shipman.environment.wind`)."""
     n = times.size
     if type(e) is Wind:
         p = e.params
-        return (_grid(p["speed_mps"], n, B), _grid(np.radians(p["from_deg"]), n, B), None,
-                np.zeros(B, np.bool_))
+        speed = np.broadcast_to(np.asarray(p["speed_mps"], float), (B,))[:, None]
+        frm = np.broadcast_to(np.radians(p["from_deg"]), (B,))[:, None]
+        return speed, frm, None, np.zeros(B, np.bool_)
     prepared = e.prepare(times, B)
     if type(e) is WindSeries:
-        return (_time_grid(prepared.speed, n, B), _time_grid(prepared.frm, n, B), None,
+        return (_on_grid(prepared.speed, n, B), _on_grid(prepared.frm, n, B), None,
                 np.zeros(B, np.bool_))
     if type(e) is RelativeWindSeries:
-        loads = np.broadcast_to(np.asarray(prepared.loads, float)[:, None, :], (n, B, 4))
-        return (np.zeros((B, n)), np.zeros((B, n)),
-                np.ascontiguousarray(loads.transpose(1, 0, 2)), np.ones(B, np.bool_))
+        loads = np.asarray(prepared.loads, float)[None, :, :]
+        return 0.0, 0.0, loads, np.ones(B, np.bool_)
     apparent = np.asarray(prepared.apparent, np.bool_)
-    loads = np.ascontiguousarray(np.asarray(prepared.loads, float).transpose(1, 0, 2)) \
-        if apparent.any() else None
-    return (_time_grid(prepared.speed, n, B), _time_grid(prepared.frm, n, B), loads,
-            apparent.copy())
+    loads = np.asarray(prepared.loads, float).transpose(1, 0, 2) if apparent.any() else None
+    return _on_grid(prepared.speed, n, B), _on_grid(prepared.frm, n, B), loads, apparent
 
 
-def pack_forces(environment, times: np.ndarray, B: int) -> dict:
-    """The force effects in the environment's order, as the kernel's arrays.
+def _windage_row(w):
+    return [w.rho_air, w.AF_m2, w.AL_m2, w.Loa_m, w.sL_m, w.sH_m, w.CDt, w.CDl_AF_bow,
+            w.CDl_AF_stern, w.delta, w.kappa]
 
-    ``kind[e]`` (:data:`~shipman.kernels.layout.STEADY_FORCE` or ``WIND``) and
-    ``index[e]`` into that kind's stack: steady forces ``steady (n_s, B, 2)``
-    (north, east [N]); winds ``speed, frm (n_w, B, n_grid)`` [m/s, rad],
-    ``scale (n_w, B)``, ``apparent (n_w, B)`` (members whose loads are tabulated
-    from a logged apparent wind), ``load_index (n_w,)`` into ``loads
-    (n_a, B, n_grid, 4)`` (unscaled), ``windage (n_w, 11)``.
+
+def pack_environment(environment, times: np.ndarray, B: int, dgrid, ngrid):
+    """Each member's inputs on the half-step grid and its force effects, as the kernel
+    reads them (columns in :mod:`shipman.kernels.layout`).
+
+    Returns ``(has_current, current_varies, grid (B, n_grid, k), effects (B, n_e,
+    EFF_COLUMNS))`` — the force effects in the environment's order, as
+    :meth:`~shipman.environment.PreparedEnvironment.forces` adds them — or None
+    when a current is not tabulated on the grid.  ``dgrid``, ``ngrid`` (n_grid, B)
+    are the program's imposed rudder angle and propeller speed.
     """
     n = times.size
-    kinds, index, steady = [], [], []
-    speed, frm, scale, apparent, load_index, loads, windage = [], [], [], [], [], [], []
-    for e in (environment.effects if environment is not None else ()):
-        if not e.provides_forces:
+    forcing = [e for e in (environment.effects if environment is not None else ())
+               if e.provides_forces]
+    tables = [None if type(e) is SteadyForce else _wind_tables(e, times, B) for e in forcing]
+    width = layout.GRID_WINDS + sum(2 + (4 if t[2] is not None else 0) for t in tables if t)
+    grid = np.zeros((B, n, width))
+    grid[:, :, layout.GRID_DELTA] = dgrid.T
+    grid[:, :, layout.GRID_N] = ngrid.T
+    cur = (False, False) if environment is None else _currents(environment, times, B, grid)
+    if cur is None:
+        return None
+    eff = np.zeros((B, len(forcing), layout.EFF_COLUMNS))
+    col = layout.GRID_WINDS
+    for j, (e, t) in enumerate(zip(forcing, tables)):
+        if t is None:
+            eff[:, j, layout.EFF_KIND] = layout.STEADY_FORCE
+            eff[:, j, layout.EFF_FX] = _column(e.params["fx_N"], B)
+            eff[:, j, layout.EFF_FY] = _column(e.params["fy_N"], B)
             continue
-        if type(e) is SteadyForce:
-            kinds.append(layout.STEADY_FORCE)
-            index.append(len(steady))
-            steady.append(np.stack([_column(e.params["fx_N"], B), _column(e.params["fy_N"], B)],
-                                   axis=1))
-            continue
-        kinds.append(layout.WIND)
-        index.append(len(speed))
-        s, f, ld, app = _wind_tables(e, times, B)
-        speed.append(s)
-        frm.append(f)
-        scale.append(_column(e.params["scale"], B))
-        apparent.append(app)
-        load_index.append(len(loads) if ld is not None else -1)
-        if ld is not None:
-            loads.append(ld)
-        windage.append(_windage_row(e.windage))
-
-    def stack(items, shape):
-        return np.ascontiguousarray(np.stack(items)) if items else np.zeros(shape)
-
-    return {
-        "kind": np.array(kinds, dtype=np.int64), "index": np.array(index, dtype=np.int64),
-        "steady": stack(steady, (0, B, 2)),
-        "speed": stack(speed, (0, B, n)), "frm": stack(frm, (0, B, n)),
-        "scale": stack(scale, (0, B)),
-        "apparent": stack(apparent, (0, B)).astype(np.bool_),
-        "load_index": np.array(load_index, dtype=np.int64),
-        "loads": stack(loads, (0, B, n, 4)),
-        "windage": stack(windage, (0, len(layout.WINDAGE_KEYS))),
-    }
+        speed, frm, loads, apparent = t
+        eff[:, j, layout.EFF_KIND] = layout.WIND
+        eff[:, j, layout.EFF_SPEED] = col
+        eff[:, j, layout.EFF_FROM] = col + 1
+        eff[:, j, layout.EFF_APPARENT] = apparent
+        eff[:, j, layout.EFF_SCALE] = _column(e.params["scale"], B)
+        eff[:, j, layout.EFF_WINDAGE:] = _windage_row(e.windage)
+        grid[:, :, col] = speed
+        grid[:, :, col + 1] = frm
+        col += 2
+        if loads is not None:
+            eff[:, j, layout.EFF_LOADS] = col
+            grid[:, :, col:col + 4] = loads
+            col += 4
+    return cur[0], cur[1], grid, eff
