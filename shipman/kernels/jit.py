@@ -51,7 +51,7 @@ assert _C["xH"] == M_XH and _C["a22_det"] == M_A22 and _C["G"] == M_G
 PI = math.pi
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=False, error_model="numpy")
 def _maximum(a, b):
     """np.maximum for scalars (NaN propagates)."""
     if a != a or a >= b:
@@ -59,7 +59,7 @@ def _maximum(a, b):
     return b
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=False, error_model="numpy")
 def _minimum(a, b):
     """np.minimum for scalars (NaN propagates)."""
     if a != a or a <= b:
@@ -67,7 +67,7 @@ def _minimum(a, b):
     return b
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=False, error_model="numpy")
 def _mod(a, b):
     """np.mod of floats (the sign of the divisor, as numpy's npy_divmod)."""
     m = np.fmod(a, b)
@@ -80,7 +80,7 @@ def _mod(a, b):
 
 
 # --------------------------------------------------------------------------- models
-@njit(cache=True)
+@njit(cache=True, fastmath=False, error_model="numpy")
 def _mmg_forces(u, v, r, delta, n, c):
     """Hull + propeller + rudder forces X, Y, N [N, N, N m]: shipman.models.mmg.MMG.forces
     with the default forms."""
@@ -156,7 +156,7 @@ def _mmg_forces(u, v, r, delta, n, c):
     return XH + XP + XR, YH + YR, NH + NR
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=False, error_model="numpy")
 def _mmg_accelerations(u, v, r, delta, n, c, tx, ty, tn):
     """du/dt, dv/dt, dr/dt: shipman.models.mmg.MMG.accelerations and MMG.solve."""
     X, Y, N = _mmg_forces(u, v, r, delta, n, c)
@@ -172,7 +172,7 @@ def _mmg_accelerations(u, v, r, delta, n, c, tx, ty, tn):
     return du, dv, dr
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=False, error_model="numpy")
 def _tanker_accelerations(u, v, r, delta, n, k, tx, ty, tn):
     """du/dt, dv/dt, dr/dt: shipman.models.vbg_tanker.VBGTanker.accelerations.
 
@@ -208,7 +208,7 @@ def _tanker_accelerations(u, v, r, delta, n, k, tx, ty, tn):
             a2 + tn * k[TANKER_INV_MASS + 2])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, fastmath=False, error_model="numpy", inline="always")
 def _tanker_row(k, C, f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11):
     """One row of F @ C.T (VBGTanker.accelerations), C's row starting at column ``C``."""
     return (f0 * k[C] + f1 * k[C + 1] + f2 * k[C + 2] + f3 * k[C + 3] + f4 * k[C + 4]
@@ -217,7 +217,7 @@ def _tanker_row(k, C, f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11):
 
 
 # --------------------------------------------------------------------------- environment
-@njit(cache=True)
+@njit(cache=True, fastmath=False, error_model="numpy")
 def _blendermann_loads(Vr, gamma, scale, w, o):
     """Body loads X, Y, K, N of an apparent wind: shipman.environment.wind.wind_loads
     with blendermann_coefficients (``w[o:]``: layout.WINDAGE_KEYS)."""
@@ -240,7 +240,7 @@ def _blendermann_loads(Vr, gamma, scale, w, o):
     return q * CX * AF, q * CY * AL, q * CK * AL * HM, q * CN * AL * Loa
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=False, error_model="numpy")
 def _true_wind_loads(u, v, psi, cx, cy, speed, frm, scale, w, o):
     """shipman.environment.wind.relative_wind, then the Blendermann loads."""
     c = math.cos(psi)
@@ -259,7 +259,7 @@ def _true_wind_loads(u, v, psi, cx, cy, speed, frm, scale, w, o):
     return _blendermann_loads(math.hypot(ua, va), math.atan2(-va, -ua), scale, w, o)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, fastmath=False, error_model="numpy", inline="always")
 def _forces(kh, u, v, psi, cx, cy, grid, eff):
     """Sum of the body loads X, Y, K, N of the member's force effects ``eff`` (rows in
     layout order), as shipman.environment.PreparedEnvironment.forces adds them."""
@@ -301,7 +301,7 @@ def _forces(kh, u, v, psi, cx, cy, grid, eff):
 W_S, W_STAGE, W_K1, W_MID = 0, 1, 2, 6
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, fastmath=False, error_model="numpy", inline="always")
 def _rhs(code, kh, W, src, dst, c, grid, eff, has_current, varies):
     """State derivative of the state in row ``src`` of ``W`` at half step ``kh``, into
     row ``dst``: shipman.engine._Stepper.rhs (``c``: the member's model parameters,
@@ -344,7 +344,7 @@ def _rhs(code, kh, W, src, dst, c, grid, eff, has_current, varies):
     W[dst, IN] = 0.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, fastmath=False, error_model="numpy", inline="always")
 def _step(code, k, dt, W, c, grid, eff, has_current, varies):
     """One RK4 step of ``W[W_S]`` into ``W[W_STAGE]`` (the new state) and ``W[W_MID]``
     (the dense output at the middle): shipman.engine._Stepper.step.  The four stages
@@ -375,7 +375,7 @@ def _step(code, k, dt, W, c, grid, eff, has_current, varies):
     W[W_MID, IN] = grid[kh + 1, GRID_N]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, fastmath=False, error_model="numpy", inline="always")
 def _failure(code, grounded, W, row, limits):
     """0, ABSURD or INVALID for the state in row ``row``: shipman.engine._absurd, then
     Model.invalid (``grounded``: the member's depth is at or below the draught)."""
@@ -390,7 +390,7 @@ def _failure(code, grounded, W, row, limits):
     return 0
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=False, error_model="numpy")
 def _member(code, x0, nsteps, t0, dt, end_thr, limits, c, grounded, grid, eff, has_current,
             varies, rec, state):
     """Replay one member; returns ``(failure code, failure step, stop step, last step)``
@@ -426,7 +426,7 @@ def _member(code, x0, nsteps, t0, dt, end_thr, limits, c, grounded, grid, eff, h
     return 0, -1, -1, nsteps - 1
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=False, error_model="numpy")
 def replay_batch(code, x0, nsteps, t0, dt, end_thr, limits, rows, grounded, grid, eff,
                  has_current, varies, rec, fail_state, out):
     """Replay every member of the batch (arguments: :func:`shipman.kernels.driver.simulate_compiled`).
