@@ -1,0 +1,448 @@
+"""The compiled replay: numba-jitted RK4 of a batch with logged (direct) inputs.
+
+A scalar transcription, member by member and step by step, of what
+:func:`shipman.engine.simulate` does for a :class:`shipman.programs.MemberSeries`
+program with ``record_half_steps=True``.  The NumPy modules are the reference;
+every formula below names the function it mirrors, keeps float64 and, where
+practical, the same order of operations, and ``tests/kernels`` checks that the
+two agree to 1e-10.  A change of physics goes into the NumPy module first and
+then here (the agreement test fails until it does).
+
+This module imports numba; :mod:`shipman.kernels` imports it only when the
+kernel is first used.  Inputs are plain arrays packed by
+:mod:`shipman.kernels.pack` (column layouts in :mod:`shipman.kernels.layout`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .. import state
+from . import layout
+
+# state layout (shipman.state); numba freezes globals into its cache, so a changed
+# layout must fail here rather than silently replay with stale indices
+IU, IV, IR, IX, IY, IPSI, IP, IPHI, IDELTA, IN = range(10)
+N_STATES = 10
+assert (IU, IV, IR, IX, IY, IPSI, IP, IPHI, IDELTA, IN, N_STATES) == (
+    state.IU, state.IV, state.IR, state.IX, state.IY, state.IPSI, state.IP, state.IPHI,
+    state.IDELTA, state.IN, state.N_STATES)
+
+TANKER, MMG = layout.TANKER, layout.MMG
+TANKER_C, TANKER_INV_MASS = layout.TANKER_C, layout.TANKER_INV_MASS
+(GRID_DELTA, GRID_N, GRID_VX, GRID_VY, GRID_AX, GRID_AY) = (
+    layout.GRID_DELTA, layout.GRID_N, layout.GRID_VX, layout.GRID_VY, layout.GRID_AX, layout.GRID_AY)
+(EFF_KIND, EFF_SPEED, EFF_FROM, EFF_APPARENT, EFF_LOADS, EFF_SCALE, EFF_FX, EFF_FY,
+ EFF_WINDAGE) = (layout.EFF_KIND, layout.EFF_SPEED, layout.EFF_FROM, layout.EFF_APPARENT,
+                 layout.EFF_LOADS, layout.EFF_SCALE, layout.EFF_FX, layout.EFF_FY,
+                 layout.EFF_WINDAGE)
+STEADY_FORCE, WIND = layout.STEADY_FORCE, layout.WIND
+ABSURD, INVALID = layout.ABSURD, layout.INVALID
+_C = {k: i for i, k in enumerate(layout.MMG_COLUMNS)}
+(M_L, M_T, M_RHO, M_R0, M_XVV, M_XVR, M_XRR, M_XVVVV, M_YV, M_YR, M_YVVV, M_YVVR, M_YVRR,
+ M_YRRR, M_NV, M_NR, M_NVVV, M_NVVR, M_NVRR, M_NRRR, M_XP, M_WP0, M_C1, M_C2P, M_C2M, M_ASYM,
+ M_DP, M_K0, M_K1, M_K2, M_TP, M_HR, M_KAPPA, M_EPS, M_GRM, M_GRP, M_LR, M_AR, M_FALPHA, M_TR,
+ M_AH, M_XR, M_XH, M_MMX, M_MMY, M_XGM, M_INVMMX, M_A11, M_A12, M_A22, M_EPSR, M_UFLOOR,
+ M_USIGN, M_G) = range(len(layout.MMG_COLUMNS))
+assert _C["xH"] == M_XH and _C["a22_det"] == M_A22 and _C["G"] == M_G
+PI = math.pi
+
+
+@njit(cache=True, fastmath=False, error_model="numpy")
+def _maximum(a, b):
+    """np.maximum for scalars (NaN propagates)."""
+    if a != a or a >= b:
+        return a
+    return b
+
+
+@njit(cache=True, fastmath=False, error_model="numpy")
+def _minimum(a, b):
+    """np.minimum for scalars (NaN propagates)."""
+    if a != a or a <= b:
+        return a
+    return b
+
+
+@njit(cache=True, fastmath=False, error_model="numpy")
+def _mod(a, b):
+    """np.mod of floats (the sign of the divisor, as numpy's npy_divmod)."""
+    m = np.fmod(a, b)
+    if m != 0.0:
+        if (b < 0.0) != (m < 0.0):
+            m += b
+    else:
+        m = math.copysign(0.0, b)
+    return m
+
+
+# --------------------------------------------------------------------------- models
+@njit(cache=True, fastmath=False, error_model="numpy")
+def _mmg_forces(u, v, r, delta, n, c):
+    """Hull + propeller + rudder forces X, Y, N [N, N, N m]: shipman.models.mmg.MMG.forces
+    with the default forms."""
+    L = c[M_L]
+    rho = c[M_RHO]
+    d = c[M_T]
+    # physics.hull.regularised_speed
+    U2 = u * u + v * v
+    floor = c[M_UFLOOR] * math.sqrt(c[M_G] * L)
+    rl = c[M_EPSR] * r * L
+    Ue = (U2 ** 4.0 + rl ** 8.0 + floor ** 8.0) ** 0.125
+    U = math.sqrt(U2)
+    # models.mmg.MMG.kinematics
+    beta = math.asin(_minimum(_maximum(-v / Ue, -1.0), 1.0))
+    # physics.hull.mmg_hull_forces (with the constant resistance)
+    inv = 1.0 / Ue
+    vp = v * inv
+    rp = r * L * inv
+    vv = vp * vp
+    rr = rp * rp
+    vvv = vv * vp
+    vvr = vv * rp
+    vrr = vp * rr
+    rrr = rr * rp
+    Xp = c[M_XVV] * vv + c[M_XVR] * (vp * rp) + c[M_XRR] * rr + c[M_XVVVV] * (vv * vv)
+    # physics.hull.smooth_sign
+    Xp = Xp - c[M_R0] * math.tanh(u / (c[M_USIGN] * math.sqrt(c[M_G] * L)))
+    Yp = (c[M_YV] * vp + c[M_YR] * rp + c[M_YVVV] * vvv + c[M_YVVR] * vvr
+          + c[M_YVRR] * vrr + c[M_YRRR] * rrr)
+    Np = (c[M_NV] * vp + c[M_NR] * rp + c[M_NVVV] * vvv + c[M_NVVR] * vvr
+          + c[M_NVRR] * vrr + c[M_NRRR] * rrr)
+    q = (0.5 * rho * L * d) * (U * U)
+    XH = q * Xp
+    YH = q * Yp
+    NH = (q * L) * Np
+    rpm = r * L / Ue
+    # physics.propeller.wake_mmg2015
+    betaP = beta - c[M_XP] * rpm
+    mean = 0.5 * (c[M_C2P] + c[M_C2M])
+    half = 0.5 * (c[M_C2P] - c[M_C2M])
+    C2 = mean + c[M_ASYM] * half * (1.0 if betaP >= 0.0 else -1.0)
+    wP = 1.0 - (1.0 - c[M_WP0]) * (1.0 + (1.0 - math.exp(-c[M_C1] * abs(betaP))) * (C2 - 1.0))
+    uP = u * (1.0 - wP)
+    # physics.propeller.thrust
+    D = c[M_DP]
+    an = abs(n)
+    T = rho * D ** 4.0 * (c[M_K0] * n * an + c[M_K1] * an * uP / D
+                          + c[M_K2] * uP * abs(uP) / (D * D))
+    XP = (1.0 - c[M_TP]) * T
+    # physics.rudder.inflow_mmg2015 (and _slipstream_term)
+    eta = _minimum(_maximum(D / c[M_HR], 0.0), 1.0)
+    s = uP * uP + 8.0 * T / (rho * PI * D * D)
+    uRp = uP + c[M_KAPPA] * (math.sqrt(_maximum(s, 0.0)) - abs(uP))
+    num = eta * uRp * abs(uRp) + (1.0 - eta) * uP * abs(uP)
+    den = math.sqrt(eta * uRp * uRp + (1.0 - eta) * uP * uP + 1e-300)
+    uR = c[M_EPS] * num / den
+    # physics.rudder.lateral_inflow_mmg2015
+    betaR = beta - c[M_LR] * rpm
+    gmean = 0.5 * (c[M_GRM] + c[M_GRP])
+    ghalf = 0.5 * (c[M_GRP] - c[M_GRM])
+    gamma = gmean + c[M_ASYM] * ghalf * (1.0 if betaR > 0.0 else -1.0)
+    vR = U * gamma * betaR
+    # physics.rudder.normal_force
+    alpha = delta - math.atan2(vR, uR)
+    FN = 0.5 * rho * c[M_AR] * c[M_FALPHA] * (uR * uR + vR * vR) * math.sin(alpha)
+    # physics.rudder.rudder_forces
+    sd = math.sin(delta)
+    cd = math.cos(delta)
+    aH = c[M_AH]
+    XR = -(1.0 - c[M_TR]) * FN * sd
+    YR = -(1.0 + aH) * FN * cd
+    NR = -(c[M_XR] * L + aH * (c[M_XH] * L)) * FN * cd
+    return XH + XP + XR, YH + YR, NH + NR
+
+
+@njit(cache=True, fastmath=False, error_model="numpy")
+def _mmg_accelerations(u, v, r, delta, n, c, tx, ty, tn):
+    """du/dt, dv/dt, dr/dt: shipman.models.mmg.MMG.accelerations and MMG.solve."""
+    X, Y, N = _mmg_forces(u, v, r, delta, n, c)
+    X = X + tx
+    Y = Y + ty
+    N = N + tn
+    ur = u * r
+    b1 = Y - c[M_MMX] * ur
+    b2 = N - c[M_XGM] * ur
+    du = (X + c[M_MMY] * (v * r) + c[M_XGM] * (r * r)) * c[M_INVMMX]
+    dv = c[M_A22] * b1 - c[M_A12] * b2
+    dr = c[M_A11] * b2 - c[M_A12] * b1
+    return du, dv, dr
+
+
+@njit(cache=True, fastmath=False, error_model="numpy")
+def _tanker_accelerations(u, v, r, delta, n, k, tx, ty, tn):
+    """du/dt, dv/dt, dr/dt: shipman.models.vbg_tanker.VBGTanker.accelerations.
+
+    ``k`` holds T_uu, T_un, T_nn, cun, cnn, then the folded coefficient matrix C
+    (3 x 12) of VBGTanker.prepare and inv_mass (layout.TANKER_KEYS); the
+    features f_k in the order of VBGTanker.TERMS.
+    """
+    d = -delta
+    beta = math.atan(v / u)
+    un = u * n
+    uu = u * u
+    av = abs(v)
+    gT = k[0] * uu + k[1] * un + k[2] * abs(n) * n
+    cc = _maximum(k[3] * un + k[4] * n * n, 0.0)
+    ccd = cc * d
+    f0 = uu
+    f1 = v * r
+    f2 = v * v
+    f3 = ccd * d
+    f4 = ccd * beta
+    f5 = gT
+    f6 = u * v
+    f7 = av * v
+    f8 = ccd
+    f9 = u * r
+    f10 = cc * abs(beta) * beta * abs(d)
+    f11 = av * r
+    a0 = _tanker_row(k, TANKER_C, f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11)
+    a1 = _tanker_row(k, TANKER_C + 12, f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11)
+    a2 = _tanker_row(k, TANKER_C + 24, f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11)
+    # acc + tau[:, (0, 1, 3)] * inv_mass
+    return (a0 + tx * k[TANKER_INV_MASS], a1 + ty * k[TANKER_INV_MASS + 1],
+            a2 + tn * k[TANKER_INV_MASS + 2])
+
+
+@njit(cache=True, fastmath=False, error_model="numpy", inline="always")
+def _tanker_row(k, C, f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11):
+    """One row of F @ C.T (VBGTanker.accelerations), C's row starting at column ``C``."""
+    return (f0 * k[C] + f1 * k[C + 1] + f2 * k[C + 2] + f3 * k[C + 3] + f4 * k[C + 4]
+            + f5 * k[C + 5] + f6 * k[C + 6] + f7 * k[C + 7] + f8 * k[C + 8]
+            + f9 * k[C + 9] + f10 * k[C + 10] + f11 * k[C + 11])
+
+
+# --------------------------------------------------------------------------- environment
+@njit(cache=True, fastmath=False, error_model="numpy")
+def _blendermann_loads(Vr, gamma, scale, w, o):
+    """Body loads X, Y, K, N of an apparent wind: shipman.environment.wind.wind_loads
+    with blendermann_coefficients (``w[o:]``: layout.WINDAGE_KEYS)."""
+    rho_air, AF, AL, Loa, sL, sH = w[o], w[o + 1], w[o + 2], w[o + 3], w[o + 4], w[o + 5]
+    CDt, bow, stern, dlt, kappa = w[o + 6], w[o + 7], w[o + 8], w[o + 9], w[o + 10]
+    # wind.wrap_pi
+    gm = _mod(gamma + PI, 2.0 * PI) - PI
+    g = abs(gm)
+    sgn = -(1.0 if gm >= 0.0 else -1.0)
+    cdlaf = bow if g <= PI / 2 else stern
+    cdl = cdlaf * AF / AL
+    s2 = math.sin(2.0 * g)
+    den = 1.0 - 0.5 * dlt * (1.0 - cdl / CDt) * (s2 * s2)
+    CX = -cdlaf * math.cos(g) / den
+    CY = sgn * CDt * math.sin(g) / den
+    HM = AL / Loa
+    CK = kappa * (sH / HM) * CY
+    CN = (sL / Loa - 0.18 * (g - PI / 2)) * CY
+    q = 0.5 * rho_air * (Vr * Vr) * scale
+    return q * CX * AF, q * CY * AL, q * CK * AL * HM, q * CN * AL * Loa
+
+
+@njit(cache=True, fastmath=False, error_model="numpy")
+def _true_wind_loads(u, v, psi, cx, cy, speed, frm, scale, w, o):
+    """shipman.environment.wind.relative_wind, then the Blendermann loads."""
+    c = math.cos(psi)
+    s = math.sin(psi)
+    # kinematics.ground_velocity
+    gx = u * c - v * s + cx
+    gy = u * s + v * c + cy
+    # wind.true_wind_velocity
+    wx = -speed * math.cos(frm)
+    wy = -speed * math.sin(frm)
+    # kinematics.earth_to_body of the air relative to the ship
+    ex = wx - gx
+    ey = wy - gy
+    ua = ex * c + ey * s
+    va = -ex * s + ey * c
+    return _blendermann_loads(math.hypot(ua, va), math.atan2(-va, -ua), scale, w, o)
+
+
+@njit(cache=True, fastmath=False, error_model="numpy", inline="always")
+def _forces(kh, u, v, psi, cx, cy, grid, eff):
+    """Sum of the body loads X, Y, K, N of the member's force effects ``eff`` (rows in
+    layout order), as shipman.environment.PreparedEnvironment.forces adds them."""
+    tx = 0.0
+    ty = 0.0
+    tk = 0.0
+    tn = 0.0
+    for e in range(eff.shape[0]):
+        if eff[e, EFF_KIND] == STEADY_FORCE:
+            # environment.steady_force.steady_force_body
+            fx = eff[e, EFF_FX]
+            fy = eff[e, EFF_FY]
+            c = math.cos(psi)
+            s = math.sin(psi)
+            tx += fx * c + fy * s
+            ty += -fx * s + fy * c
+        elif eff[e, EFF_APPARENT] != 0.0:
+            # a logged apparent wind: wind._TabulatedApparentWind, _TabulatedMemberWind
+            sc = eff[e, EFF_SCALE]
+            a = int(eff[e, EFF_LOADS])
+            tx += grid[kh, a] * sc
+            ty += grid[kh, a + 1] * sc
+            tk += grid[kh, a + 2] * sc
+            tn += grid[kh, a + 3] * sc
+        else:
+            fx, fy, fk, fn = _true_wind_loads(u, v, psi, cx, cy, grid[kh, int(eff[e, EFF_SPEED])],
+                                              grid[kh, int(eff[e, EFF_FROM])], eff[e, EFF_SCALE],
+                                              eff[e], EFF_WINDAGE)
+            tx += fx
+            ty += fy
+            tk += fk
+            tn += fn
+    return tx, ty, tk, tn
+
+
+# --------------------------------------------------------------------------- integration
+# rows of a member's work array: the state, a stage's state, the stages k1..k4, the
+# mid-step state
+W_S, W_STAGE, W_K1, W_MID = 0, 1, 2, 6
+
+
+@njit(cache=True, fastmath=False, error_model="numpy", inline="always")
+def _rhs(code, kh, W, src, dst, c, grid, eff, has_current, varies):
+    """State derivative of the state in row ``src`` of ``W`` at half step ``kh``, into
+    row ``dst``: shipman.engine._Stepper.rhs (``c``: the member's model parameters,
+    ``grid`` its inputs and current on the half steps, ``eff`` its force effects)."""
+    u = W[src, IU]
+    v = W[src, IV]
+    r = W[src, IR]
+    psi = W[src, IPSI]
+    cx = grid[kh, GRID_VX]
+    cy = grid[kh, GRID_VY]
+    tx, ty, tk, tn = _forces(kh, u, v, psi, cx, cy, grid, eff)
+    delta = grid[kh, GRID_DELTA]
+    n = grid[kh, GRID_N]
+    if code == TANKER:
+        du, dv, dr = _tanker_accelerations(u, v, r, delta, n, c, tx, ty, tn)
+    else:
+        du, dv, dr = _mmg_accelerations(u, v, r, delta, n, c, tx, ty, tn)
+    cs = math.cos(psi)
+    sn = math.sin(psi)
+    dx = u * cs - v * sn
+    dy = u * sn + v * cs
+    if has_current:
+        dx += cx
+        dy += cy
+        if varies:
+            ax = grid[kh, GRID_AX]
+            ay = grid[kh, GRID_AY]
+            # water-relative velocity of an unsteady current: -R^T dVc/dt
+            du -= ax * cs + ay * sn
+            dv -= -ax * sn + ay * cs
+    W[dst, IU] = du
+    W[dst, IV] = dv
+    W[dst, IR] = dr
+    W[dst, IX] = dx
+    W[dst, IY] = dy
+    W[dst, IPSI] = r
+    W[dst, IP] = 0.0
+    W[dst, IPHI] = W[src, IP]
+    W[dst, IDELTA] = 0.0
+    W[dst, IN] = 0.0
+
+
+@njit(cache=True, fastmath=False, error_model="numpy", inline="always")
+def _step(code, k, dt, W, c, grid, eff, has_current, varies):
+    """One RK4 step of ``W[W_S]`` into ``W[W_STAGE]`` (the new state) and ``W[W_MID]``
+    (the dense output at the middle): shipman.engine._Stepper.step.  The four stages
+    share one call site of the right-hand side, which keeps the compiled code small."""
+    h2 = dt / 2.0
+    kh = 2 * k
+    src = W_S
+    for st in range(4):
+        _rhs(code, kh + (st + 1) // 2, W, src, W_K1 + st, c, grid, eff, has_current, varies)
+        if st < 3:
+            a = dt if st == 2 else h2
+            for j in range(N_STATES):
+                W[W_STAGE, j] = W[W_S, j] + a * W[W_K1 + st, j]
+            src = W_STAGE
+    w6 = dt / 6.0
+    for j in range(N_STATES):
+        x = W[W_S, j]
+        k1 = W[W_K1, j]
+        k2 = W[W_K1 + 1, j]
+        k3 = W[W_K1 + 2, j]
+        k4 = W[W_K1 + 3, j]
+        W[W_STAGE, j] = x + w6 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        # RK4 dense output at theta = 1/2: b = (5/24, 1/6, 1/6, -1/24)
+        W[W_MID, j] = x + dt * ((5.0 / 24.0) * k1 + (1.0 / 6.0) * (k2 + k3) - (1.0 / 24.0) * k4)
+    W[W_STAGE, IDELTA] = grid[kh + 2, GRID_DELTA]
+    W[W_STAGE, IN] = grid[kh + 2, GRID_N]
+    W[W_MID, IDELTA] = grid[kh + 1, GRID_DELTA]
+    W[W_MID, IN] = grid[kh + 1, GRID_N]
+
+
+@njit(cache=True, fastmath=False, error_model="numpy", inline="always")
+def _failure(code, grounded, W, row, limits):
+    """0, ABSURD or INVALID for the state in row ``row``: shipman.engine._absurd, then
+    Model.invalid (``grounded``: the member's depth is at or below the draught)."""
+    if not (abs(W[row, IU]) <= limits[0] and abs(W[row, IV]) <= limits[1]
+            and abs(W[row, IR]) <= limits[2] and abs(W[row, IPHI]) <= limits[3]):
+        return ABSURD
+    if code == TANKER:
+        if W[row, IU] <= 0.0:
+            return INVALID
+    elif grounded:
+        return INVALID
+    return 0
+
+
+@njit(cache=True, fastmath=False, error_model="numpy")
+def _member(code, x0, nsteps, t0, dt, end_thr, limits, c, grounded, grid, eff, has_current,
+            varies, rec, state):
+    """Replay one member; returns ``(failure code, failure step, stop step, last step)``
+    (failure step -1: at t0; stop step -1: never stopped).  ``state`` receives the
+    failing state, ``rec`` (2 nsteps + 1, N_STATES) the records."""
+    W = np.empty((7, N_STATES))
+    for j in range(N_STATES):
+        W[W_S, j] = x0[j]
+    f = _failure(code, grounded, W, W_S, limits)
+    if f:
+        for j in range(N_STATES):
+            state[j] = W[W_S, j]
+        return f, -1, -1, -1
+    W[W_S, IDELTA] = grid[0, GRID_DELTA]
+    W[W_S, IN] = grid[0, GRID_N]
+    for j in range(N_STATES):
+        rec[0, j] = W[W_S, j]
+    for k in range(nsteps):
+        _step(code, k, dt, W, c, grid, eff, has_current, varies)
+        f = _failure(code, grounded, W, W_STAGE, limits)
+        if f:
+            for j in range(N_STATES):
+                state[j] = W[W_STAGE, j]
+            return f, k, -1, k
+        for j in range(N_STATES):
+            W[W_S, j] = W[W_STAGE, j]
+            rec[2 * k + 1, j] = W[W_MID, j]
+            rec[2 * k + 2, j] = W[W_S, j]
+        # programs.MemberSeries.done: members whose log has ended stop
+        tn = (t0 + k * dt) + dt
+        if tn >= end_thr:
+            return 0, -1, k, k
+    return 0, -1, -1, nsteps - 1
+
+
+@njit(cache=True, fastmath=False, error_model="numpy")
+def replay_batch(code, x0, nsteps, t0, dt, end_thr, limits, rows, grounded, grid, eff,
+                 has_current, varies, rec, fail_state, out):
+    """Replay every member of the batch (arguments: :func:`shipman.kernels.driver.simulate_compiled`).
+
+    ``rows`` (B, k) the members' model parameters, ``grid`` (B, n_grid, k) their
+    inputs, current and winds on the half steps, ``eff`` (B, n_e, k) their force
+    effects (columns: :mod:`shipman.kernels.layout`).  ``rec`` (B, 2 nsteps + 1,
+    N_STATES) NaN-filled receives the records, ``fail_state`` (B, N_STATES) the
+    failing states, ``out`` (B, 4) the failure code, failure step, stop step and
+    last active step of each member.
+    """
+    for i in range(x0.shape[0]):
+        a, b, c, d = _member(code, x0[i], nsteps, t0, dt, end_thr[i], limits, rows[i],
+                             grounded[i], grid[i], eff[i], has_current, varies, rec[i],
+                             fail_state[i])
+        out[i, 0] = a
+        out[i, 1] = b
+        out[i, 2] = c
+        out[i, 3] = d

@@ -1,0 +1,215 @@
+"""What the compiled replay kernel supports, and its inputs as plain arrays.
+
+Pure NumPy (no numba): the support check runs on every replay, also without
+the ``fast`` extra.  Packing starts from the very objects the NumPy engine
+uses (the model's :meth:`~shipman.models.base.Model.prepare` output, the
+effects' prepared grids), so both paths see the same numbers.
+"""
+
+from __future__ import annotations
+
+from typing import Mapping
+
+import numpy as np
+
+from ..environment import GridCurrent
+from ..environment.current import Current, TableCurrent, TidalCurrent
+from ..environment.steady_force import SteadyForce
+from ..environment.wind import MemberWind, RelativeWindSeries, Wind, WindSeries
+from ..errors import InputError
+from ..models.mmg import MMG
+from ..models.vbg_tanker import VBGTanker
+from ..physics import hull
+from . import layout
+
+#: current effects whose prepared form is a :class:`~shipman.environment.GridCurrent`
+CURRENT_EFFECTS = (Current, TableCurrent, TidalCurrent)
+#: wind effects the kernel evaluates (Blendermann coefficients only)
+WIND_EFFECTS = (Wind, WindSeries, RelativeWindSeries, MemberWind)
+
+
+def model_code(model, params: Mapping) -> int | None:
+    """The kernel's code for ``model`` with these parameters, or None (unsupported).
+
+    Supported: the Van Berlekom & Goddard tanker, and the MMG standard method
+    with every form at its default (``shipman.models.mmg`` module docstring);
+    not subclasses such as ``mmg4``.
+    """
+    if type(model) is VBGTanker:
+        return layout.TANKER
+    if type(model) is MMG:
+        for topic, variants in model.forms.items():
+            if params.get(f"form_{topic}", next(iter(variants))) != next(iter(variants)):
+                return None
+        return layout.MMG
+    return None
+
+
+def environment_supported(environment) -> bool:
+    """True when every current and force effect of ``environment`` is one the kernel has."""
+    if environment is None:
+        return True
+    for e in environment.effects:
+        if e.provides_current and type(e) not in CURRENT_EFFECTS:
+            return False
+        if e.provides_forces:
+            if type(e) is SteadyForce:
+                continue
+            if type(e) not in WIND_EFFECTS or not e.bound or e.windage is None:
+                return False
+            if e.windage.coefficients != "blendermann":
+                return False
+    return True
+
+
+def supported(model, params: Mapping, environment=None) -> bool:
+    """True when the compiled kernel can replay this case (else the NumPy engine does)."""
+    return model_code(model, params) is not None and environment_supported(environment)
+
+
+def broadcast_params(P: Mapping, batch: int) -> dict:
+    """Per-member parameters as in :func:`shipman.engine.simulate` (``_broadcast_params``)."""
+    out = {}
+    for k, v in P.items():
+        a = np.asarray(v, dtype=float) if not isinstance(v, str) else v
+        if isinstance(a, np.ndarray) and a.ndim > 0:
+            if a.shape != (batch,):
+                raise InputError(f"parameter {k!r} has shape {a.shape}, expected ({batch},)")
+        out[k] = a if (isinstance(a, np.ndarray) and a.ndim > 0) else (float(a) if not isinstance(a, str) else a)
+    return out
+
+
+def _column(value, B):
+    return np.broadcast_to(np.asarray(value, dtype=float), (B,))
+
+
+def pack_model(code: int, P: Mapping, B: int, invalid_mask: np.ndarray):
+    """Prepared parameters as ``(rows (B, k), grounded (B,))``.
+
+    ``rows`` holds :data:`~shipman.kernels.layout.MMG_COLUMNS`, or the tanker's
+    :data:`~shipman.kernels.layout.TANKER_KEYS`, ``C`` and ``inv_mass``;
+    ``grounded`` the MMG members the model calls invalid whatever their state
+    (depth at or below the draught).
+    """
+    if code == layout.TANKER:
+        cols = [_column(P[k], B)[:, None] for k in layout.TANKER_KEYS]
+        cols.append(np.broadcast_to(np.asarray(P["C"], float), (B, 3, 12)).reshape(B, 36))
+        cols.append(np.broadcast_to(np.asarray(P["inv_mass"], float), (B, 3)))
+        grounded = np.zeros(B, dtype=np.bool_)
+    else:
+        inertia = P["_inertia"]
+        cols = [_column(P.get(k, 1.0) if k == "side_asymmetry" else P[k], B)[:, None]
+                for k in layout.MMG_KEYS]
+        cols += [_column(inertia[k], B)[:, None] for k in layout.MMG_INERTIA_KEYS]
+        cols += [_column(getattr(hull, k), B)[:, None] for k in layout.MMG_HULL_CONSTANTS]
+        grounded = np.ascontiguousarray(invalid_mask, dtype=np.bool_)
+    return np.ascontiguousarray(np.concatenate(cols, axis=1)), grounded
+
+
+def _on_grid(a, n_grid, B):
+    """A series tabulated on the grid, (n_grid,) or (n_grid, B), as ``(B, n_grid)``."""
+    a = np.asarray(a, dtype=float)
+    if a.ndim == 1 and a.shape[0] == n_grid:
+        a = a[:, None]
+    return np.broadcast_to(a, (n_grid, B)).T
+
+
+def _currents(environment, times, B, grid):
+    """The summed current and its rate into ``grid`` (B, n_grid, k), summed as
+    :class:`~shipman.environment.PreparedEnvironment` sums them; ``(has, varies)``,
+    or None when a prepared current is not a grid (the NumPy engine then runs)."""
+    n = times.size
+    vx = np.zeros((B, n))
+    vy = np.zeros((B, n))
+    ax = np.zeros((B, n))
+    ay = np.zeros((B, n))
+    currents = [e for e in environment.effects if e.provides_current]
+    for e in currents:
+        g = e.prepare(times, B)
+        if not isinstance(g, GridCurrent):
+            return None
+        if g.constant:
+            vx = vx + np.broadcast_to(np.asarray(g.vx, float), (B,))[:, None]
+            vy = vy + np.broadcast_to(np.asarray(g.vy, float), (B,))[:, None]
+        else:
+            vx = vx + _on_grid(g.vx, n, B)
+            vy = vy + _on_grid(g.vy, n, B)
+        if e.varies and g.ax is not None:
+            ax = ax + _on_grid(g.ax, n, B)
+            ay = ay + _on_grid(g.ay, n, B)
+    for col, a in ((layout.GRID_VX, vx), (layout.GRID_VY, vy), (layout.GRID_AX, ax),
+                   (layout.GRID_AY, ay)):
+        grid[:, :, col] = a
+    return bool(currents), any(e.varies for e in currents)
+
+
+def _wind_tables(e, times, B):
+    """``(speed, from (B, n_grid), unscaled apparent loads (B, n_grid, 4) or None,
+    apparent (B,))`` of a wind effect, from its prepared form (:mod:`shipman.environment.wind`)."""
+    n = times.size
+    if type(e) is Wind:
+        p = e.params
+        speed = np.broadcast_to(np.asarray(p["speed_mps"], float), (B,))[:, None]
+        frm = np.broadcast_to(np.radians(p["from_deg"]), (B,))[:, None]
+        return speed, frm, None, np.zeros(B, np.bool_)
+    prepared = e.prepare(times, B)
+    if type(e) is WindSeries:
+        return (_on_grid(prepared.speed, n, B), _on_grid(prepared.frm, n, B), None,
+                np.zeros(B, np.bool_))
+    if type(e) is RelativeWindSeries:
+        loads = np.asarray(prepared.loads, float)[None, :, :]
+        return 0.0, 0.0, loads, np.ones(B, np.bool_)
+    apparent = np.asarray(prepared.apparent, np.bool_)
+    loads = np.asarray(prepared.loads, float).transpose(1, 0, 2) if apparent.any() else None
+    return _on_grid(prepared.speed, n, B), _on_grid(prepared.frm, n, B), loads, apparent
+
+
+def _windage_row(w):
+    return [w.rho_air, w.AF_m2, w.AL_m2, w.Loa_m, w.sL_m, w.sH_m, w.CDt, w.CDl_AF_bow,
+            w.CDl_AF_stern, w.delta, w.kappa]
+
+
+def pack_environment(environment, times: np.ndarray, B: int, dgrid, ngrid):
+    """Each member's inputs on the half-step grid and its force effects, as the kernel
+    reads them (columns in :mod:`shipman.kernels.layout`).
+
+    Returns ``(has_current, current_varies, grid (B, n_grid, k), effects (B, n_e,
+    EFF_COLUMNS))`` — the force effects in the environment's order, as
+    :meth:`~shipman.environment.PreparedEnvironment.forces` adds them — or None
+    when a current is not tabulated on the grid.  ``dgrid``, ``ngrid`` (n_grid, B)
+    are the program's imposed rudder angle and propeller speed.
+    """
+    n = times.size
+    forcing = [e for e in (environment.effects if environment is not None else ())
+               if e.provides_forces]
+    tables = [None if type(e) is SteadyForce else _wind_tables(e, times, B) for e in forcing]
+    width = layout.GRID_WINDS + sum(2 + (4 if t[2] is not None else 0) for t in tables if t)
+    grid = np.zeros((B, n, width))
+    grid[:, :, layout.GRID_DELTA] = dgrid.T
+    grid[:, :, layout.GRID_N] = ngrid.T
+    cur = (False, False) if environment is None else _currents(environment, times, B, grid)
+    if cur is None:
+        return None
+    eff = np.zeros((B, len(forcing), layout.EFF_COLUMNS))
+    col = layout.GRID_WINDS
+    for j, (e, t) in enumerate(zip(forcing, tables)):
+        if t is None:
+            eff[:, j, layout.EFF_KIND] = layout.STEADY_FORCE
+            eff[:, j, layout.EFF_FX] = _column(e.params["fx_N"], B)
+            eff[:, j, layout.EFF_FY] = _column(e.params["fy_N"], B)
+            continue
+        speed, frm, loads, apparent = t
+        eff[:, j, layout.EFF_KIND] = layout.WIND
+        eff[:, j, layout.EFF_SPEED] = col
+        eff[:, j, layout.EFF_FROM] = col + 1
+        eff[:, j, layout.EFF_APPARENT] = apparent
+        eff[:, j, layout.EFF_SCALE] = _column(e.params["scale"], B)
+        eff[:, j, layout.EFF_WINDAGE:] = _windage_row(e.windage)
+        grid[:, :, col] = speed
+        grid[:, :, col + 1] = frm
+        col += 2
+        if loads is not None:
+            eff[:, j, layout.EFF_LOADS] = col
+            grid[:, :, col:col + 4] = loads
+            col += 4
+    return cur[0], cur[1], grid, eff
