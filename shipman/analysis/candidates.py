@@ -193,6 +193,9 @@ class Candidate:
     report: callable            # (values, cov) -> (parameters, std) in the catalogue's names
     plausible: callable = None   # (parameters) -> reason it is implausible, or None
     per_trial: bool = False      # one set of parameters per trial
+    #: the simpler candidate this one nests, and its start from this one's values
+    #: ``(values, n_trials) -> values``
+    simpler: tuple | None = None
 
     def block(self) -> ParameterBlock:
         """Its parameters in a fit, neutral (absent) at zero."""
@@ -228,6 +231,13 @@ class Candidate:
             if why:
                 return f"{tn}: {why}"
         return None
+
+
+def _tidal_to_constant(values, n_trials):
+    """The constant current nearest a tidal one: the mean of its (north, east)
+    components over the start and end of every trial."""
+    v = np.asarray(values, float).reshape(n_trials, 2, 2)
+    return v.mean(axis=(0, 1))
 
 
 def _polar(v, cov, mag, ang):
@@ -315,7 +325,7 @@ def catalogue(ship, trials) -> list[Candidate]:
                   plausible=limit("speed_mps", 0.0, vmax, "current speed [m/s]")),
         Candidate("tidal_current", ("vx_start_mps", "vy_start_mps", "vx_end_mps", "vy_end_mps"),
                   (0.05 * U,) * 4, ((-5 * U, 5 * U),) * 4, _tidal_apply, _report_tidal,
-                  plausible=tidal_ok, per_trial=True),
+                  plausible=tidal_ok, per_trial=True, simpler=("current", _tidal_to_constant)),
     ]
     logged = all(("wind_speed" in t.channels and "wind_from" in t.channels) or
                  ("wind_rel_speed" in t.channels and "wind_rel_angle" in t.channels)
@@ -349,7 +359,8 @@ def catalogue(ship, trials) -> list[Candidate]:
                   ((-30.0, 30.0),) * 5, _compass_apply,
                   _report_simple(("A_deg", "B_deg", "C_deg", "D_deg", "E_deg")),
                   plausible=lambda p: None if max(abs(v) for v in p.values()) <= 10.0 else
-                  "a compass deviation term above 10 deg is implausible for a compass in use"),
+                  "a compass deviation term above 10 deg is implausible for a compass in use",
+                  simpler=("heading_bias", lambda v, n: np.asarray(v, float)[:1])),
         Candidate("position_offset", ("x_m", "y_m"), (0.05 * L, 0.2 * B),
                   ((-L, L), (-B, B)), _position_offset_apply, _report_simple(("x_m", "y_m")),
                   plausible=lambda p: None if abs(p["x_m"]) <= 0.6 * L and abs(p["y_m"]) <= 0.6 * B else

@@ -362,11 +362,60 @@ def diagnose(problem: FitProblem, initial=None, loss="linear", max_iterations=50
         chosen.append(c)
         steps.append(info)
         model, k_model = task, k_model + race.k(c)
+    if chosen:
+        model, k_model = _simplify(union, race, model, k_model, chosen, steps, cands, rows, m,
+                                   max_iterations, loss, progress)
     if not chosen:      # the coefficients alone are the answer: converge them
         with progress.stage("refinement", "coefficients only"):
             _finish_task(union, coef_task, max_iterations, loss, progress, pruned=True)
     return _conclude(p0, union, coef_task, model, chosen, steps, rows, outliers, alternatives,
                      loss, progress)
+
+
+def _simplify(union, race, model, k_model, chosen, steps, cands, rows, m, max_iterations,
+              loss, progress):
+    """A backward step: each chosen effect that nests a simpler one (a tidal current a
+    constant one, a compass deviation a constant heading bias) is replaced by the
+    simpler when the joint fit with it is within :data:`SIMILAR_BIC` of the richer's
+    or better.  Forward selection alone cannot see this: the richer effect may win
+    its round only because it soaked up part of an effect added later.  Returns the
+    (possibly new) final task and its parameter count; ``chosen``, ``steps`` and
+    ``rows`` are updated in place."""
+    by_name = {c.name: c for c in cands}
+    n_trials = len(union.data)
+    for i, c in enumerate(list(chosen)):
+        if c.simpler is None or c.simpler[0] not in by_name:
+            continue
+        s = by_name[c.simpler[0]]
+        cols_c = np.asarray(union.effect_columns(c.name), int)
+        cols_s = np.asarray(union.effect_columns(s.name), int)
+        x = model.x.copy()
+        x[cols_s] = np.clip(c.simpler[1](x[cols_c], n_trials), union.lower[cols_s],
+                            union.upper[cols_s])
+        x[cols_c] = union.x_init[cols_c]
+        cols = np.array(sorted((set(model.columns.tolist()) - set(cols_c.tolist()))
+                               | set(cols_s.tolist())), int)
+        k_s = k_model - race.k(c) + race.k(s)
+        bar = model.evaluation.chi2 + SIMILAR_BIC - (k_s - k_model) * math.log(m)
+        task = Task(x, cols, label=s.name, max_iterations=max_iterations)
+        with progress.stage("simplification", f"{s.name} instead of {c.name}"):
+            def prune(active, bar=bar):
+                for t in active:
+                    if t.evaluation is not None and not t.done and \
+                            t.evaluation.chi2 - 2.0 * t.predicted > bar:
+                        t.done, t.message = True, "stopped: it cannot fit as well as " + c.name
+            solve_lockstep(union, [task], loss=loss, progress=progress, prune=prune)
+        d = _bic(task.evaluation.chi2, k_s, m) - _bic(model.evaluation.chi2, k_model, m)
+        rows.append({"name": s.name, "round": "simplification", "instead_of": c.name,
+                     "parameters": race.k(s), "delta_bic_vs_richer": -d,
+                     "fitted": True, "chi2": task.evaluation.chi2, "fit": task.message,
+                     "iterations": task.iterations, "chosen_instead": d < SIMILAR_BIC})
+        if d < SIMILAR_BIC:
+            chosen[i] = s
+            steps[i] = dict(steps[i], name=s.name, delta_bic=steps[i]["delta_bic"] - d,
+                            simpler_than=c.name)
+            model, k_model = task, k_s
+    return model, k_model
 
 
 def _coefficients_first(problem, initial, coefficients_only, loss, max_iterations, progress):
