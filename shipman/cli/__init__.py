@@ -12,14 +12,25 @@ import typer
 
 from ..errors import EXIT_BAD_INPUT, InputError, ShipmanError
 
-app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+# plain help (rich_markup_mode=None): units in brackets, "[deg]", are text, not markup
+app = typer.Typer(add_completion=True, no_args_is_help=True, pretty_exceptions_enable=False,
+                  rich_markup_mode=None,
                   help="Ship manoeuvring simulation, sensitivity and identification from sea trials.")
 
 _state = {"debug": False}
 
 
+def _version(value: bool):
+    if value:
+        from .. import __version__
+        typer.echo(f"shipman {__version__}")
+        raise typer.Exit(0)
+
+
 @app.callback()
-def _root(debug: bool = typer.Option(False, "--debug", help="Show tracebacks of errors.")):
+def _root(debug: bool = typer.Option(False, "--debug", help="Show tracebacks of errors."),
+          version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
+                                       help="Print the version and exit.")):
     _state["debug"] = debug
 
 

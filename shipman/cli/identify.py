@@ -17,8 +17,8 @@ from .study import ConfigOpt, SchedulerOpt, SinceOpt, WorkersOpt, require, run_f
 
 @app.command()
 def identify(
-    ship: Optional[Path] = typer.Argument(None, help="Ship definition YAML (the starting coefficients)."),
-    trials: Optional[List[Path]] = typer.Argument(None, help="Trial logs (CSV), fitted jointly."),
+    ship: Optional[Path] = typer.Argument(None, metavar="SHIP", help="Ship definition YAML (the starting coefficients)."),
+    trials: Optional[List[Path]] = typer.Argument(None, metavar="TRIAL...", help="Trial logs (CSV), fitted jointly."),
     params: str = typer.Option("auto", "--params", help="auto (from the sensitivity step) or NAME,NAME,..."),
     method: str = typer.Option("batch-lm", "--method", help="batch-lm | trf | lm | slsqp | bfgs"),
     objective: str = typer.Option("weighted", "--objective",
@@ -72,8 +72,8 @@ def identify(
 
 @app.command()
 def diagnose(
-    ship: Path = typer.Argument(..., help="Ship definition YAML (the starting coefficients)."),
-    trials: List[Path] = typer.Argument(..., help="Trial logs (CSV)."),
+    ship: Optional[Path] = typer.Argument(None, metavar="SHIP", help="Ship definition YAML (the starting coefficients)."),
+    trials: Optional[List[Path]] = typer.Argument(None, metavar="TRIAL...", help="Trial logs (CSV)."),
     params: str = typer.Option("auto", "--params", help="auto or NAME,NAME,..."),
     method: str = typer.Option("batch-lm", "--method", help="batch-lm | trf | lm | slsqp | bfgs"),
     columns: Optional[Path] = ColumnsOpt,
@@ -87,6 +87,7 @@ def diagnose(
     ctx: typer.Context = None,
 ):
     """Fit the coefficients, then find, name and model what they leave unexplained."""
+    require(ctx, ship=ship, trials=trials)
     identify(ship=ship, trials=trials, params=params, method=method, objective="weighted",
              loss="linear", sigma=None, threshold=0.1, max_iterations=50, per_trial=False,
              columns=columns, out=out, as_json=as_json, quiet=quiet, diagnose=True,

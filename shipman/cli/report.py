@@ -11,20 +11,23 @@ import typer
 from ..errors import ShipmanError
 from . import app, fail
 from .options import OutOpt
+from .study import require
 
 
 @app.command()
 def report(
-    runs: List[Path] = typer.Argument(..., metavar="RUN_DIR",
+    runs: Optional[List[Path]] = typer.Argument(None, metavar="RUN_DIR...",
                                       help="Run directories (simulate, replay, sensitivity, identify) "
                                            "or studies."),
     out: Optional[Path] = OutOpt,
+    ctx: typer.Context = None,
 ):
     """Write report.md with figures for each run (a study: its jobs' table, the IMO verdicts of
     check_imo jobs and each job), and a comparison of re-fits of the same ship.
 
     One run is reported into RUN/report/ (refused if it exists); several into a new runs/report-<time>;
     --out puts it anywhere else."""
+    require(ctx, runs=runs)
     from ..report.report import build_report
 
     try:

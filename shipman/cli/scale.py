@@ -9,25 +9,28 @@ import typer
 
 from ..errors import InputError, ShipmanError
 from . import app, fail
+from .study import require
 
 
 @app.command()
 def scale(
-    ship: Path = typer.Argument(..., metavar="MODEL_SHIP", help="Model-scale ship file (YAML, model mmg)."),
+    ship: Optional[Path] = typer.Argument(None, metavar="MODEL_SHIP", help="Model-scale ship file (YAML, model mmg)."),
     factor: float = typer.Option(..., "--factor", help="Scale factor lambda > 1 (model to ship)."),
     out: Path = typer.Option(..., "--out", help="Full-scale ship file to write (must not exist)."),
-    rho: float = typer.Option(1025.0, "--rho", help="Water density of the ship, kg/m^3."),
+    rho: float = typer.Option(1025.0, "--rho", help="Water density of the ship [kg/m3]."),
     corrections: str = typer.Option(
         "all", "--corrections",
         help="Scale-effect corrections, comma-separated: friction, roughness, wake, rudder_wake; "
              "or all (default) or none (Froude scaling only)."),
     speed_kn: Optional[float] = typer.Option(
         None, "--speed-kn",
-        help="Ship speed (kn) at which the Reynolds-number corrections are evaluated "
+        help="Ship speed [kn] at which the Reynolds-number corrections are evaluated "
              "(default: the scaled design speed)."),
     name: Optional[str] = typer.Option(None, "--name", help="Name of the scaled ship."),
+    ctx: typer.Context = None,
 ):
     """Write a full-scale ship file from a model-scale one (Froude scaling, ITTC-78 corrections)."""
+    require(ctx, ship=ship)
     from ..io.ship import load_ship, write_new_ship
     from ..scaling import froude_scale, parse_corrections
 

@@ -17,8 +17,8 @@ from .study import ConfigOpt, SchedulerOpt, WorkersOpt, require, run_from_cli, w
 
 @app.command()
 def sensitivity(
-    ship: Optional[Path] = typer.Argument(None, help="Ship definition YAML."),
-    trials: Optional[List[Path]] = typer.Argument(None, help="Trial logs (CSV)."),
+    ship: Optional[Path] = typer.Argument(None, metavar="SHIP", help="Ship definition YAML."),
+    trials: Optional[List[Path]] = typer.Argument(None, metavar="TRIAL...", help="Trial logs (CSV)."),
     threshold: float = typer.Option(0.1, "--threshold", help="Normalised-gradient threshold η."),
     measure: str = typer.Option("gradient", "--measure", help="gradient (Tran et al.) | output"),
     objective: str = typer.Option("weighted", "--objective", help="weighted | position | heading"),

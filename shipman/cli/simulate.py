@@ -16,7 +16,7 @@ from .study import ConfigOpt, SchedulerOpt, WorkersOpt, require, run_from_cli, w
 
 @app.command()
 def simulate(
-    ship: Optional[Path] = typer.Argument(None, help="Ship definition YAML."),
+    ship: Optional[Path] = typer.Argument(None, metavar="SHIP", help="Ship definition YAML."),
     manoeuvre: str = typer.Option("turning", "--manoeuvre", "-m",
                                   help="turning | initial_turning | zigzag | pullout | spiral | reverse_spiral | stopping"),
     rudder: float = typer.Option(35.0, "--rudder", help="Rudder angle [deg]; positive = starboard (first side of a zigzag)."),

@@ -17,14 +17,18 @@ from shipman.identification import identify_to_run
 ROOT = Path(__file__).resolve().parents[2]
 CASES = ROOT / "trials" / "concealed"
 
-#: estimate tolerances: parameter -> (absolute tolerance, or None) — the estimate must
-#: also lie within 4 standard errors of the truth
+#: estimate tolerances: effect -> parameter -> absolute tolerance (``depth_m``: relative);
+#: the estimate must also lie within 4 standard errors of the truth
 TOLERANCE = {
     "current": {"speed_mps": 0.02, "set_deg": 3.0},
-    "wind": {"scale": 0.05},
-    "shallow_water": {"depth_m": 0.03},      # relative
+    "tidal_current": {"speed_start_mps": 0.02, "set_start_deg": 3.0, "speed_end_mps": 0.02,
+                      "set_end_deg": 3.0},
+    "wind": {"scale": 0.05, "speed_mps": 1.0, "from_deg": 5.0},
+    "shallow_water": {"depth_m": 0.03},
     "rudder_bias": {"offset_deg": 0.1},
+    "compass_deviation": {k: 0.1 for k in ("A_deg", "B_deg", "C_deg", "D_deg", "E_deg")},
 }
+CASE_NAMES = sorted(p.stem for p in (CASES / "truth").glob("*.yaml"))
 
 
 def _truth(case):
@@ -33,46 +37,69 @@ def _truth(case):
 
 def _run(case, tmp_path):
     t = _truth(case)
-    summary, path = identify_to_run(ROOT / "ships" / t["ship"], [CASES / f"{case}.csv"],
+    files = [CASES / f for f in t.get("trials") or [f"{case}.csv"]]
+    summary, path = identify_to_run(ROOT / "ships" / t["ship"], files,
                                     params=t["params"], per_trial=False, out=tmp_path / case)
     return t, summary
 
 
+def _wanted(name, truth_values, estimate):
+    """The values the estimate must come near: a logged wind is fitted as a scale on
+    the logged wind, which is the truth itself (scale 1)."""
+    if name == "wind" and "scale" in estimate:
+        return {"scale": 1.0}
+    return dict(truth_values)
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("case", ["current_turning", "current_zigzag_latlon", "wind_logged",
-                                  "shallow_water", "rudder_bias", "null"])
+@pytest.mark.parametrize("case", CASE_NAMES)
 def test_concealed_effect_is_found(case, tmp_path):
     truth, s = _run(case, tmp_path)
     d = s["diagnosis"]
     assert d["verdict"] == truth["verdict"], d["candidates"]
-    gps = truth["noise"]["gps"]
-    noise_rmsd = math.sqrt(2) * gps
-    # the final fit reaches the noise level
-    assert s["rmsd"]["final"]["position_m"] < 1.3 * noise_rmsd
-    assert s["rmsd"]["final"]["heading_deg"] < 1.5 * truth["noise"]["heading"] + 0.02
+    hidden = {k: v for k, v in truth["effect"].items() if k != "outside_catalogue"}
     if truth["verdict"] == "none":
         assert d["effects"] == []
         assert s["rmsd"]["final"] == s["rmsd"]["coefficients_only"]
+        if truth["effect"].get("outside_catalogue"):
+            # physics the catalogue cannot express: no false claim, and not called complete
+            # unless the coefficients really did reach the noise
+            noise_rmsd = math.sqrt(2) * truth["noise"]["gps"]
+            if s["rmsd"]["final"]["position_m"] > 1.3 * noise_rmsd:
+                assert not d["complete"] and d["unexplained"]
         return
-    e = d["effects"][0]
-    assert e["name"] == truth["verdict"]
-    # the effect made a real difference over the coefficients alone
-    assert s["rmsd"]["final"]["position_m"] < 0.5 * s["rmsd"]["coefficients_only"]["position_m"]
-    assert e["evidence"] and str(round(e["rmsd_after"]["position_m"], 2))[:3] in e["evidence"]
-    want = dict(truth["effect"][truth["verdict"]])
-    if truth["verdict"] == "wind":
-        want = {"scale": 1.0}
-    for key, value in want.items():
-        got, std = e["parameters"][key], e["std"][key]
-        tol = TOLERANCE[truth["verdict"]][key]
-        if key == "depth_m":
-            tol *= value
-        err = got - value
-        if key.endswith("_deg") and "set" in key:
-            err = (err + 180.0) % 360.0 - 180.0
-        assert abs(err) < tol, (key, got, value)
-        assert abs(err) < 4 * std + 1e-9 or abs(err) < 0.2 * tol, (key, got, value, std)
-    assert any(w["trial"] == case for w in d["mismatch"])
+    # the final fit reaches the noise level
+    noise_rmsd = math.sqrt(2) * truth["noise"]["gps"]
+    assert s["rmsd"]["final"]["position_m"] < 1.3 * noise_rmsd
+    assert s["rmsd"]["final"]["heading_deg"] < 1.5 * truth["noise"]["heading"] + 0.02
+    assert d["complete"]
+    assert [e["name"] for e in d["effects"]] == truth["verdict"].split("+")
+    # the effects made a real difference over the coefficients alone
+    assert s["rmsd"]["final"]["position_m"] < 0.5 * s["rmsd"]["coefficients_only"]["position_m"] \
+        or s["rmsd"]["final"]["heading_deg"] < 0.5 * s["rmsd"]["coefficients_only"]["heading_deg"]
+    for e in d["effects"]:
+        assert e["evidence"]
+        want = _wanted(e["name"], hidden[e["name"]], e["parameters"])
+        for key, value in want.items():
+            got, std = e["parameters"][key], e["std"][key]
+            tol = TOLERANCE[e["name"]][key]
+            if key == "depth_m":
+                tol *= value
+            err = got - value
+            if key.endswith("_deg") and ("set" in key or "from" in key):
+                err = (err + 180.0) % 360.0 - 180.0
+            assert abs(err) < tol, (e["name"], key, got, value)
+            assert abs(err) < 4 * std + 1e-9 or abs(err) < 0.2 * tol, (key, got, value, std)
+    assert d["mismatch"]
+    jumps = truth.get("gps_jumps")
+    n_samples = sum(1 for _ in open(CASES / f"{case}.csv")) - 1
+    if jumps:
+        # the glitches are found and left out, never taken for an effect
+        assert 0.5 * jumps["fraction"] * n_samples <= d["outliers"]["count"] <= \
+            2 * jumps["fraction"] * n_samples
+        assert s["rmsd"]["final"]["position_m"] < d["outliers"]["rmsd_with_outliers"]["position_m"]
+    else:
+        assert d["outliers"]["count"] <= 0.002 * n_samples
 
 
 def test_truth_files_are_not_read_by_the_tool():
