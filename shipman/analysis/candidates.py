@@ -193,8 +193,9 @@ class Candidate:
     report: callable            # (values, cov) -> (parameters, std) in the catalogue's names
     plausible: callable = None   # (parameters) -> reason it is implausible, or None
     per_trial: bool = False      # one set of parameters per trial
-    #: the simpler candidate this one nests, and its start from this one's values
-    #: ``(values, n_trials) -> values``
+    #: the simpler candidate this one nests: ``(name, start, contrast)`` with
+    #: ``start(values, n_trials)`` its values from this one's and ``contrast(n_trials)``
+    #: the matrix R with R @ values = 0 exactly when this one reduces to the simpler
     simpler: tuple | None = None
 
     def block(self) -> ParameterBlock:
@@ -238,6 +239,24 @@ def _tidal_to_constant(values, n_trials):
     components over the start and end of every trial."""
     v = np.asarray(values, float).reshape(n_trials, 2, 2)
     return v.mean(axis=(0, 1))
+
+
+def _tidal_constant_contrast(n_trials):
+    """Rows R with R @ values = 0 when a per-trial tidal current is one constant current:
+    each trial's end equals its start, and each trial's start the first trial's."""
+    k = 4 * n_trials
+    rows = []
+    for i in range(n_trials):
+        for j in (0, 1):            # end - start, north and east
+            r = np.zeros(k)
+            r[4 * i + 2 + j], r[4 * i + j] = 1.0, -1.0
+            rows.append(r)
+        if i:
+            for j in (0, 1):        # start_i - start_0
+                r = np.zeros(k)
+                r[4 * i + j], r[j] = 1.0, -1.0
+                rows.append(r)
+    return np.array(rows)
 
 
 def _polar(v, cov, mag, ang):
@@ -325,7 +344,8 @@ def catalogue(ship, trials) -> list[Candidate]:
                   plausible=limit("speed_mps", 0.0, vmax, "current speed [m/s]")),
         Candidate("tidal_current", ("vx_start_mps", "vy_start_mps", "vx_end_mps", "vy_end_mps"),
                   (0.05 * U,) * 4, ((-5 * U, 5 * U),) * 4, _tidal_apply, _report_tidal,
-                  plausible=tidal_ok, per_trial=True, simpler=("current", _tidal_to_constant)),
+                  plausible=tidal_ok, per_trial=True,
+                  simpler=("current", _tidal_to_constant, _tidal_constant_contrast)),
     ]
     logged = all(("wind_speed" in t.channels and "wind_from" in t.channels) or
                  ("wind_rel_speed" in t.channels and "wind_rel_angle" in t.channels)
@@ -360,7 +380,8 @@ def catalogue(ship, trials) -> list[Candidate]:
                   _report_simple(("A_deg", "B_deg", "C_deg", "D_deg", "E_deg")),
                   plausible=lambda p: None if max(abs(v) for v in p.values()) <= 10.0 else
                   "a compass deviation term above 10 deg is implausible for a compass in use",
-                  simpler=("heading_bias", lambda v, n: np.asarray(v, float)[:1])),
+                  simpler=("heading_bias", lambda v, n: np.asarray(v, float)[:1],
+                           lambda n: np.eye(5)[1:])),
         Candidate("position_offset", ("x_m", "y_m"), (0.05 * L, 0.2 * B),
                   ((-L, L), (-B, B)), _position_offset_apply, _report_simple(("x_m", "y_m")),
                   plausible=lambda p: None if abs(p["x_m"]) <= 0.6 * L and abs(p["y_m"]) <= 0.6 * B else

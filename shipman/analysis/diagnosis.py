@@ -23,7 +23,10 @@ The diagnosis of an identification (:func:`diagnose`):
    :data:`MIN_IMPROVEMENT` or keeps the coefficients nearer their prior by
    more than :data:`MIN_DELTA_BIC` (a shift of the coefficients that absorbs
    an effect costs prior penalty, so it cannot hide it); never when its
-   estimate lies outside the physical range or at a bound;
+   estimate lies outside the physical range or at a bound, nor when its
+   parameters stay within their autocorrelation-robust (Newey-West) standard
+   errors of no effect (Wald test at :data:`WALD_LEVEL`: residuals correlated
+   in time by model error make chi-square overstate the evidence);
 5. **adds effects one at a time** (forward selection): after an effect is
    chosen the remaining candidates are screened and fitted again on top of it,
    up to :data:`MAX_EFFECTS`; the last fit holds every chosen effect and the
@@ -43,11 +46,13 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.stats import chi2 as chi2_dist
 
 from ..progress import as_progress
 from ..state import IPSI, IX, IY
 from .candidates import catalogue
-from .least_squares import Task, finish, robust_cost, solve_lockstep, with_input_noise_uncertainty
+from .least_squares import (Task, finish, robust_cost, solve_lockstep, uncertainty,
+                            with_input_noise_uncertainty)
 from .outliers import find_outliers
 from .prior import out_of_range
 from .problem import FitProblem, Request, aggregate_rmsd
@@ -61,6 +66,9 @@ LATER_ROUND_FACTOR = 2.0    # predicted dBIC an added effect needs, in units of 
 COEFFICIENT_ITERATIONS = 3  # coefficients-only iterations before outliers and the screening
 SCREEN_FRACTION = 0.1       # fit candidates predicted to do at least this share of the best
 SCREEN_ITERATIONS = 8       # lock-step iterations of the candidates before the winner is refined
+#: an effect is claimed only when its robust Wald statistic exceeds the chi-square
+#: quantile at this level (k = its parameter count)
+WALD_LEVEL = 0.999
 COMPLETE_REDUCED_CHI2 = 2.0  # above this the chosen effects leave the fit above the noise
 #: effects that nest one another: once one is chosen the others are not added on top
 EXCLUSIVE = ({"current", "tidal_current"}, {"heading_bias", "compass_deviation"})
@@ -365,6 +373,8 @@ def diagnose(problem: FitProblem, initial=None, loss="linear", max_iterations=50
     if chosen:
         model, k_model = _simplify(union, race, model, k_model, chosen, steps, cands, rows, m,
                                    max_iterations, loss, progress)
+        model, k_model = _eliminate(union, race, model, k_model, chosen, steps, rows,
+                                    max_iterations, loss, progress)
     if not chosen:      # the coefficients alone are the answer: converge them
         with progress.stage("refinement", "coefficients only"):
             _finish_task(union, coef_task, max_iterations, loss, progress, pruned=True)
@@ -377,7 +387,8 @@ def _simplify(union, race, model, k_model, chosen, steps, cands, rows, m, max_it
     """A backward step: each chosen effect that nests a simpler one (a tidal current a
     constant one, a compass deviation a constant heading bias) is replaced by the
     simpler when the joint fit with it is within :data:`SIMILAR_BIC` of the richer's
-    or better.  Forward selection alone cannot see this: the richer effect may win
+    or better, or when the richer one's extra parameters cannot be told from the
+    simpler (robust Wald test of the nesting at :data:`WALD_LEVEL`).  Forward selection alone cannot see this: the richer effect may win
     its round only because it soaked up part of an effect added later.  Returns the
     (possibly new) final task and its parameter count; ``chosen``, ``steps`` and
     ``rows`` are updated in place."""
@@ -396,25 +407,62 @@ def _simplify(union, race, model, k_model, chosen, steps, cands, rows, m, max_it
         cols = np.array(sorted((set(model.columns.tolist()) - set(cols_c.tolist()))
                                | set(cols_s.tolist())), int)
         k_s = k_model - race.k(c) + race.k(s)
+        # the richer effect's extra freedom, tested as the effect itself is: can it be
+        # told from the simpler one (robust Wald test of the nesting constraint)?
+        R = c.simpler[2](n_trials)
+        wald = _robust_wald(union, model, c, contrast=R)
+        need = float(chi2_dist.ppf(WALD_LEVEL, R.shape[0]))
         bar = model.evaluation.chi2 + SIMILAR_BIC - (k_s - k_model) * math.log(m)
         task = Task(x, cols, label=s.name, max_iterations=max_iterations)
         with progress.stage("simplification", f"{s.name} instead of {c.name}"):
             def prune(active, bar=bar):
                 for t in active:
-                    if t.evaluation is not None and not t.done and \
+                    if wald >= need and t.evaluation is not None and not t.done and \
                             t.evaluation.chi2 - 2.0 * t.predicted > bar:
                         t.done, t.message = True, "stopped: it cannot fit as well as " + c.name
             solve_lockstep(union, [task], loss=loss, progress=progress, prune=prune)
         d = _bic(task.evaluation.chi2, k_s, m) - _bic(model.evaluation.chi2, k_model, m)
+        simpler = d < SIMILAR_BIC or wald < need
         rows.append({"name": s.name, "round": "simplification", "instead_of": c.name,
                      "parameters": race.k(s), "delta_bic_vs_richer": -d,
+                     "wald_richer_vs_simpler": wald, "wald_needed": need,
                      "fitted": True, "chi2": task.evaluation.chi2, "fit": task.message,
-                     "iterations": task.iterations, "chosen_instead": d < SIMILAR_BIC})
-        if d < SIMILAR_BIC:
+                     "iterations": task.iterations, "chosen_instead": simpler})
+        if simpler:
             chosen[i] = s
             steps[i] = dict(steps[i], name=s.name, delta_bic=steps[i]["delta_bic"] - d,
                             simpler_than=c.name)
             model, k_model = task, k_s
+    return model, k_model
+
+
+def _eliminate(union, race, model, k_model, chosen, steps, rows, max_iterations, loss,
+               progress):
+    """A backward step: in the joint fit of every chosen effect, an effect whose
+    parameters are no longer told from its absence (robust Wald test, as at its
+    choice) is removed and the rest re-fitted, the weakest first.  Effects found one
+    at a time can each look significant and yet, together, explain the same part of
+    the misfit (on real data a slowly changing current and the logged wind)."""
+    while chosen:
+        need = {c.name: float(chi2_dist.ppf(WALD_LEVEL, race.k(c))) for c in chosen}
+        walds = {c.name: _robust_wald(union, model, c) for c in chosen}
+        weakest = min(chosen, key=lambda c: walds[c.name] / need[c.name])
+        if walds[weakest.name] >= need[weakest.name]:
+            return model, k_model
+        drop = np.asarray(union.effect_columns(weakest.name), int)
+        x = model.x.copy()
+        x[drop] = union.x_init[drop]
+        cols = np.array(sorted(set(model.columns.tolist()) - set(drop.tolist())), int)
+        task = Task(x, cols, label=f"without {weakest.name}", max_iterations=max_iterations)
+        with progress.stage("elimination", f"without {weakest.name}"):
+            solve_lockstep(union, [task], loss=loss, progress=progress)
+        i = chosen.index(weakest)
+        rows.append({"name": weakest.name, "round": "elimination", "wald": walds[weakest.name],
+                     "wald_needed": need[weakest.name], "beside": "+".join(
+                         c.name for c in chosen if c is not weakest),
+                     "removed": True, "fit": task.message, "iterations": task.iterations})
+        del chosen[i], steps[i]
+        model, k_model = task, k_model - race.k(weakest)
     return model, k_model
 
 
@@ -494,7 +542,9 @@ def _choose(union, race, model, k_model, screened, best, cands, table, m, max_it
     order = [c.name for c in cands]
     c, task, _ = min(alike, key=lambda r: (len(r[0].names), order.index(r[0].name)))
     with progress.stage("refinement", c.name):
-        _finish_task(union, model, max_iterations, loss, progress)
+        # the current model converges too (the race may have stopped it behind a candidate):
+        # an effect is claimed against the best the coefficients can do without it
+        _finish_task(union, model, max_iterations, loss, progress, pruned=True)
         bar = model.evaluation.chi2 - MIN_DELTA_BIC - race.k(c) * math.log(m)
         _finish_task(union, task, max_iterations, loss, progress, bar=bar)
         if task.message.startswith("stopped: it cannot lower BIC"):
@@ -511,6 +561,17 @@ def _choose(union, race, model, k_model, screened, best, cands, table, m, max_it
     table[c.name].update(delta_bic=bic0 - bic, prior_penalty_drop=prior_gain)
     if not (bic0 - bic >= MIN_DELTA_BIC and (imp >= MIN_IMPROVEMENT or prior_gain >= MIN_DELTA_BIC)):
         return None
+    wald = _robust_wald(union, task, c)
+    need = float(chi2_dist.ppf(WALD_LEVEL, race.k(c)))
+    table[c.name].update(wald=wald, wald_needed=need)
+    if wald < need:
+        # chi-square says yes, but residuals correlated in time (model error) make it
+        # overstate the evidence: with the autocorrelation-robust covariance the effect
+        # cannot be told from its absence, given the coefficients it trades off against
+        table[c.name]["not_significant"] = (
+            f"robust Wald statistic {wald:.3g} < {need:.3g} (its parameters are within "
+            f"their autocorrelation-robust standard errors of no effect)")
+        return None
     info = {"name": c.name, "rmsd_before": before, "rmsd_after": after, "delta_bic": bic0 - bic,
             "prior_penalty_drop": prior_gain}
     data_gap = (model.evaluation.chi2 - _prior_penalty(union, model)) - \
@@ -521,6 +582,32 @@ def _choose(union, race, model, k_model, screened, best, cands, table, m, max_it
         info["alike"] = {"effect": c.name, "coefficients_instead": moved,
                          "data_chi2_difference": data_gap}
     return c, task, info
+
+
+def _robust_wald(union, task, c, contrast=None) -> float:
+    """Wald statistic of the effect ``c`` against its absence at ``task``'s optimum
+    (or of ``contrast @ theta = 0``, a simpler effect it nests), with the
+    autocorrelation-robust (Newey-West) covariance of
+    :func:`~shipman.analysis.least_squares.uncertainty` (no simulation), scaled
+    as the quoted standard errors are by a misfit above the noise."""
+    ev = task.evaluation
+    cols = np.asarray(ev.columns, int)
+    sc = union.scale[cols]
+    std, corr, _, _ = uncertainty(ev.J * sc[None, :], ev.r, sc, [union.names[i] for i in cols],
+                                  task.x[cols], blocks=union.blocks())
+    eff = np.asarray(union.effect_columns(c.name), int)
+    pos = np.array([int(np.flatnonzero(cols == i)[0]) for i in eff])
+    sz = std[pos] / sc[pos]
+    C = np.nan_to_num(corr[np.ix_(pos, pos)]) * np.outer(sz, sz)
+    theta = (task.x[eff] - union.x_init[eff]) / sc[pos]
+    if contrast is not None:
+        # contrast rows act on the parameters in their own units: rescale to z
+        R = np.asarray(contrast, float) * sc[pos][None, :]
+        theta, C = R @ theta, R @ C @ R.T
+    wald = float(theta @ np.linalg.pinv(C, rcond=1e-12) @ theta)
+    # the misfit inflates the standard errors the diagnosis quotes (_inflate): the same here
+    data = ev.chi2 - _prior_penalty(union, task)
+    return wald / max(1.0, data / max(ev.r.size - cols.size, 1))
 
 
 def _prior_shift(union, task) -> dict:
@@ -652,10 +739,27 @@ def _unexplained(chi0, m, n0, mismatch, table) -> str:
     if bad:
         parts.append("candidates that fitted but are physically implausible: "
                      + "; ".join(f"{r['name']} ({r['implausible']})" for r in bad))
-    weak = [r for r in table if r.get("fitted") and not r.get("implausible")]
+    unsure = [r for r in table if r.get("not_significant")]
+    if unsure:
+        parts.append("candidates that lower chi-square but cannot be told from their absence "
+                     "once the residuals' correlation in time is allowed for (the coefficients "
+                     "trade off against them): " + ", ".join(
+                         f"{r['name']} (robust Wald {r['wald']:.3g} < {r['wald_needed']:.3g})"
+                         for r in unsure))
+    removed = [r for r in table if r.get("removed")]
+    if removed:
+        parts.append("effects removed from the joint fit as no longer significant there: "
+                     + ", ".join(f"{r['name']} (beside {r['beside'] or 'the coefficients'})"
+                                 for r in removed))
+    weak = [r for r in table if r.get("fitted") and not r.get("implausible")
+            and not r.get("not_significant") and r.get("round") not in ("simplification",
+                                                                         "elimination")]
     if weak:
-        parts.append("candidates that did not improve the fit enough: "
-                     + ", ".join(f"{r['name']} (dBIC {r.get('delta_bic', 0):.3g})" for r in weak))
+        def why(r):
+            fit = r.get("fit") or ""
+            return fit[len("stopped: "):] if fit.startswith("stopped: ") else \
+                f"dBIC {r.get('delta_bic', 0):.3g}"
+        parts.append("candidates not chosen: " + ", ".join(f"{r['name']} ({why(r)})" for r in weak))
     return "; ".join(parts) + ". No effect in the catalogue explains the rest: a model-form " \
         "limitation of the hull model or an effect outside the catalogue."
 

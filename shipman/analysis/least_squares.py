@@ -23,7 +23,9 @@ Methods
     simulations (:func:`solve_lockstep`).  It stops when the Gauss-Newton
     model predicts that a further step lowers chi-square by less than
     :data:`PREDICTED_CHI2_TOL` times the reduced chi-square (the step is then a
-    small fraction of a standard error), after ``max_iterations``
+    small fraction of a standard error), or when it has lowered chi-square by
+    less than the reduced chi-square over :data:`STALL_ITERATIONS` iterations
+    (creeping, a fraction of a standard error per iteration), after ``max_iterations``
     simulations, or when no damping finds a lower cost.
 ``trf``, ``lm``
     :func:`scipy.optimize.least_squares` (trust-region reflective with bounds;
@@ -56,6 +58,11 @@ LOSSES = ("linear", "soft_l1", "huber", "cauchy")
 
 #: convergence: predicted chi-square decrease below this times max(1, reduced chi-square)
 PREDICTED_CHI2_TOL = 0.01
+#: stall: chi-square lowered by less than STALL_CHI2 times max(1, reduced chi-square) over
+#: the last STALL_ITERATIONS iterations (the parameters then creep by a fraction of a
+#: standard error per iteration, as on an ill-conditioned real-data fit)
+STALL_ITERATIONS = 4
+STALL_CHI2 = 1.0
 #: damping factors tried side by side in one simulation, relative to the current one
 DAMPING_FAN = (0.1, 1.0, 10.0)
 #: Monte Carlo realisations of the logged inputs' noise for the standard errors
@@ -317,6 +324,14 @@ def solve_lockstep(problem: FitProblem, tasks: list[Task], loss: str = "linear",
                 t.done, t.success = True, True
                 t.message = (f"converged: a further step would lower chi-square by "
                              f"{pred:.2g} (< {tol:g} x {scale:.3g})")
+                continue
+            h = t.history
+            if len(h) > STALL_ITERATIONS and \
+                    2.0 * (h[-1 - STALL_ITERATIONS]["cost"] - h[-1]["cost"]) < STALL_CHI2 * scale:
+                t.done, t.success = True, True
+                t.message = (f"converged: chi-square fell by "
+                             f"{2.0 * (h[-1 - STALL_ITERATIONS]['cost'] - h[-1]['cost']):.2g} over "
+                             f"the last {STALL_ITERATIONS} iterations (< {STALL_CHI2:g} x {scale:.3g})")
                 continue
             if t.iterations >= t.max_iterations:
                 t.done = True

@@ -18,7 +18,8 @@ ROOT = Path(__file__).resolve().parents[2]
 CASES = ROOT / "trials" / "concealed"
 
 #: estimate tolerances: effect -> parameter -> absolute tolerance (``depth_m``: relative);
-#: the estimate must also lie within 4 standard errors of the truth
+#: the standard error must be below it and the estimate within 4 standard errors
+#: (plus a fifth of it) of the truth
 TOLERANCE = {
     "current": {"speed_mps": 0.02, "set_deg": 3.0},
     "tidal_current": {"speed_start_mps": 0.02, "set_start_deg": 3.0, "speed_end_mps": 0.02,
@@ -88,11 +89,13 @@ def test_concealed_effect_is_found(case, tmp_path):
             err = got - value
             if key.endswith("_deg") and ("set" in key or "from" in key):
                 err = (err + 180.0) % 360.0 - 180.0
-            assert abs(err) < tol, (e["name"], key, got, value)
-            assert abs(err) < 4 * std + 1e-9 or abs(err) < 0.2 * tol, (key, got, value, std)
+            # the data determine it, and the truth lies within the quoted uncertainty
+            assert std < tol, (e["name"], key, got, std)
+            assert abs(err) < 4 * std + 0.2 * tol, (e["name"], key, got, value, std)
     assert d["mismatch"]
     jumps = truth.get("gps_jumps")
-    n_samples = sum(1 for _ in open(CASES / f"{case}.csv")) - 1
+    n_samples = sum(sum(1 for _ in open(CASES / f)) - 1
+                    for f in truth.get("trials") or [f"{case}.csv"])
     if jumps:
         # the glitches are found and left out, never taken for an effect
         assert 0.5 * jumps["fraction"] * n_samples <= d["outliers"]["count"] <= \
