@@ -14,7 +14,7 @@ from .analysis.report_data import add_identify_record
 from .analysis.sensitivity import sensitivity
 from .errors import InputError
 from .io.jsonfile import jsonable
-from .io.rundir import RunDir, check_out_dir
+from .io.rundir import RunDir, check_out_dir, utc_now
 from .io.ship import load_ship
 from .io.trial import read_trial
 from .models import IPSI, IX, IY, get_model
@@ -90,6 +90,7 @@ def sensitivity_summary(ship, trials, res, ship_path=None) -> dict:
 
 def sensitivity_to_run(ship_path, trial_paths, columns=None, threshold=0.1, measure="gradient",
                        out=None, argv=None, objective="weighted"):
+    started = utc_now()
     ship, trials = load_inputs(ship_path, trial_paths, columns)
     if not (0 < threshold < 1):
         raise InputError(f"--threshold: must be in (0, 1), got {threshold}")
@@ -103,7 +104,7 @@ def sensitivity_to_run(ship_path, trial_paths, columns=None, threshold=0.1, meas
     summary = sensitivity_summary(ship, trials, res, ship_path)
     from .report.identify_md import sensitivity_markdown
     with RunDir(out, command="sensitivity", argv=argv, inputs=[ship_path, *trial_paths],
-                options={"threshold": threshold, "measure": measure}) as rd:
+                options={"threshold": threshold, "measure": measure}, started_utc=started) as rd:
         summary["run_dir"] = str(rd.final_path)
         rd.write_csv("sensitivity.csv", sensitivity_table(res))
         rd.write_json("summary.json", summary)
