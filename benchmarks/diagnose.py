@@ -2,8 +2,9 @@
 
 Run:  python benchmarks/diagnose.py [--cases a,b] [--timeout S] [--baseline-rev REV] [--json FILE]
 
-Cases: the six concealed-effect trials of ``trials/concealed/`` (each with the
-coefficients its generator names, as the tests fit them), the README's main
+Cases: every concealed-effect case of ``trials/concealed/`` (each with the
+coefficients its generator names, as the tests fit them; the six the budget was
+first set on come first), the README's main
 job, and one real FRT-DS-ESSO turning run with the defaults and
 ``--from-execute`` (needs ``../shared/data``).  Each case runs the command
 line in a fresh process (``python -m shipman identify ... --quiet``) and the
@@ -11,7 +12,8 @@ benchmark prints, per case: wall and CPU seconds of the whole process, batched
 simulations and member simulations, the verdict and estimate, the RMSD
 before/after, and the split by stage that the run records in
 ``manifest.json`` (``timing.stages``), then the ratio of the wall time to the
-case's budget (identify + diagnose of one concealed trial <= 15 s, the
+case's budget (identify + diagnose of one concealed trial <= 15 s, 15 s per trial
+for a case of several trials fitted jointly, the
 README's main job <= 10 s, the real run <= 30 s, on two cores).
 
 ``--baseline-rev REV`` also runs every case with the code of git revision
@@ -36,22 +38,31 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT.parent / "shared" / "data" / "frt-ds-esso" / "data"
 
-#: case -> (arguments after ``identify``, budget [s])
-CONCEALED = {
-    # ship, trial, coefficients named by trials/generate_concealed.py
-    "current_turning": ("kvlcc2.yaml", "Yv,Nr,Yr,Nv"),
-    "current_zigzag_latlon": ("esso_190k.yaml", "Yccd,Nccd,Nvr,Yuv"),
-    "wind_logged": ("esso_osaka_model.yaml", "Yv,Nr,Yr,Nv"),
-    "shallow_water": ("esso_190k.yaml", "Yccd,Nccd,Nvr,Yuv"),
-    "rudder_bias": ("kvlcc2.yaml", "Yv,Nr,Yr,Nv"),
-    "null": ("esso_190k.yaml", "Yccd,Nccd,Nvr,Yuv"),
-}
+#: the six concealed-effect cases the budget was first set on (always run first)
+FIRST_SIX = ("current_turning", "current_zigzag_latlon", "wind_logged", "shallow_water",
+             "rudder_bias", "null")
+SINGLE_TRIAL_BUDGET = 15.0      # identify + diagnose of one concealed trial, 2 cores [s]
+
+
+def _concealed():
+    """Every case of trials/concealed/: ship, trials and the coefficients its generator
+    names (the benchmark reads the truth files for these; shipman never does)."""
+    import yaml
+    out = {}
+    names = sorted(p.stem for p in (ROOT / "trials" / "concealed" / "truth").glob("*.yaml"))
+    for name in sorted(names, key=lambda n: (n not in FIRST_SIX, FIRST_SIX.index(n)
+                                             if n in FIRST_SIX else 0, n)):
+        t = yaml.safe_load((ROOT / "trials" / "concealed" / "truth" / f"{name}.yaml").read_text())
+        files = [f"trials/concealed/{f}" for f in t.get("trials") or [f"{name}.csv"]]
+        # several trials fitted jointly: the single-trial budget per trial
+        out[name] = ([f"ships/{t['ship']}", *files, "--params", t["params"]],
+                     SINGLE_TRIAL_BUDGET * len(files))
+    return out
 
 
 def cases() -> dict:
-    out = {}
-    for name, (ship, params) in CONCEALED.items():
-        out[name] = ([f"ships/{ship}", f"trials/concealed/{name}.csv", "--params", params], 15.0)
+    """case -> (arguments after ``identify``, budget [s])"""
+    out = _concealed()
     out["readme_main_job"] = (["ships/esso_190k.yaml", "trials/concealed/current_zigzag_latlon.csv",
                                "--params", "Yccd,Nccd,Nvr,Yuv"], 10.0)
     real = DATA / "turning" / "turn_14-Sep-2020_14_16_04.csv"

@@ -296,12 +296,9 @@ def _run_command(job: JobSpec, out: Path):
 
 @contextlib.contextmanager
 def _one_blas_thread():
-    """One BLAS/OpenMP thread per job: the same arithmetic on every worker."""
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:  # pragma: no cover
-        yield
-        return
+    """One BLAS/OpenMP thread per job: the same arithmetic on every worker (threadpoolctl
+    is a dependency: byte-identical study summaries rely on it)."""
+    from threadpoolctl import threadpool_limits
     with threadpool_limits(limits=1):
         yield
 
@@ -394,11 +391,8 @@ def _worker_init(parent_pid: int) -> None:
     (a SIGKILL of the study leaves no worker behind)."""
     with contextlib.suppress(ValueError, OSError):
         signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        from threadpoolctl import threadpool_limits
-        threadpool_limits(limits=1)
-    except ImportError:  # pragma: no cover
-        pass
+    from threadpoolctl import threadpool_limits
+    threadpool_limits(limits=1)
 
     def watch():
         while True:
