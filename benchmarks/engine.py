@@ -8,7 +8,7 @@ the ratio against a baseline measured in the same run (one scalar
 ``scipy.integrate.solve_ivp`` RK45 simulation of the same model, rtol 1e-8,
 max_step 1 s, the way one would write it without shipman's engine), and the
 worst position error of the default integration against a dt = 0.01 s RK4
-reference.  Targets (issue 2): batch 1000 <= 10 ms/simulation with position
+reference.  Targets: batch 1000 <= 10 ms/simulation with position
 error <= 1 m; batch 1 <= 50 ms.
 """
 

@@ -10,7 +10,7 @@ wall time and the final RMSD; then the baseline measured in the same run: one
 scalar ``scipy.integrate.solve_ivp`` simulation per objective evaluation (RK45,
 rtol 1e-6, inputs interpolated from the log), scipy's default finite
 differences, SLSQP — capped at ``--baseline-seconds``; its ratio is then a
-lower bound.  Target (issue 6): >= 20x faster than the baseline, <= 15 s.
+lower bound.  Target: >= 20x faster than the baseline, <= 15 s.
 """
 
 from __future__ import annotations
