@@ -3,9 +3,10 @@
 Run:  python benchmarks/kernel.py [--quick]
 
 For the 1500-s KVLCC2 turning replay (trials/concealed/current_turning.csv,
-ships/kvlcc2.yaml, MMG) and the 1200-s tanker zigzag
+ships/kvlcc2.yaml, MMG), the 1200-s tanker zigzag
 (trials/concealed/current_zigzag_latlon.csv, ships/esso_190k.yaml, Van
-Berlekom & Goddard) it prints, at batch 1, 10, 30, 100 and 300, the CPU
+Berlekom & Goddard) and the S-175 turning (trials/concealed/wind_unlogged.csv,
+ships/s175.yaml, the 4-DOF mmg4 with roll) it prints, at batch 1, 10, 30, 100 and 300, the CPU
 seconds (``time.process_time``, best of 3) of one replay of the whole batch
 in the NumPy engine and in the kernel, and their ratio, measured in the same
 run; members carry their own coefficients (2 % perturbations), as in an
@@ -39,7 +40,8 @@ from shipman.state import IU  # noqa: E402
 
 CASES = (("KVLCC2 turning (mmg)", "ships/kvlcc2.yaml", "trials/concealed/current_turning.csv"),
          ("tanker zigzag (vbg_tanker)", "ships/esso_190k.yaml",
-          "trials/concealed/current_zigzag_latlon.csv"))
+          "trials/concealed/current_zigzag_latlon.csv"),
+         ("S-175 turning (mmg4)", "ships/s175.yaml", "trials/concealed/wind_unlogged.csv"))
 
 
 def setup(ship_file, trial_file, B, seed=0):
@@ -89,7 +91,8 @@ def main(argv=None):
     from shipman.kernels.driver import simulate_compiled
     sizes = (1, 10, 30) if args.quick else (1, 10, 30, 100, 300)
     repeat = 1 if args.quick else 3
-    simulate_compiled(*setup(*CASES[1][1:], 1))          # compile (or load) outside the timing
+    for case in CASES:                                   # compile (or load) outside the timing
+        simulate_compiled(*setup(*case[1:], 1))
     for name, ship_file, trial_file in CASES:
         model, P, X0, logs, duration, dt = setup(ship_file, trial_file, 1)
         print(f"\n{name}: {duration:.0f} s, dt {dt:g} s ({int(np.ceil(duration / dt - 1e-9))} "

@@ -7,21 +7,25 @@ by arithmetic.  :func:`simulate_replay` runs such a replay in a numba-compiled
 RK4 loop (:mod:`shipman.kernels.jit`) when
 
 - numba is importable (``pip install -e ".[fast]"``), and
-- the case is supported (:func:`supported`): the ``vbg_tanker`` model or the
-  ``mmg`` model with its default forms; the inputs imposed from the logs (a
-  replay always is); currents ``current``, ``current_table``,
-  ``tidal_current`` (tabulated on the half-step grid, with the -R^T dVc/dt term);
+- the case is supported (:func:`supported`): the ``vbg_tanker`` model, the
+  ``mmg`` model with its default forms, or the 4-DOF ``mmg4`` (roll: the
+  roll equation, heel-dependent hull terms, restoring and damping moments);
+  the inputs imposed from the logs (a replay always is); currents ``current``,
+  ``current_table``, ``tidal_current``, ``linear_current``
+  (tabulated on the half-step grid, with the -R^T dVc/dt term);
   force effects ``steady_force`` and the winds ``wind``, ``wind_series``,
-  ``relative_wind``, ``member_wind`` with Blendermann coefficients.
+  ``relative_wind``, ``member_wind`` with Blendermann coefficients (all four
+  loads X, Y, K, N: ``mmg4`` takes the wind's roll moment K), the steady
+  ``wind`` also with ``beyond_still_air`` (its loads less those of the ship's
+  own motion through still air: a diagnosis' unlogged wind).
 
-Anything else (``mmg4``, other MMG forms, waves, Isherwood wind coefficients,
-effects unknown to the kernel) runs in the NumPy engine, silently and with the
-same result.  The environment variable ``SHIPMAN_KERNEL`` forces a path:
-``numpy`` always the engine, ``numba`` the kernel where supported (an input
-error when numba is missing), ``auto`` (default) the kernel when numba is
-there.  numba is imported only when the kernel is first used, so ``import
-shipman`` costs the same with or without it; its first compilation takes
-seconds and is cached on disk (``cache=True``).
+Anything else (other MMG forms, waves, Isherwood wind coefficients, effects
+unknown to the kernel) runs in the NumPy engine, silently and with the same
+result.  The environment variable ``SHIPMAN_KERNEL`` forces a path: ``numpy``
+always the engine, ``numba`` the kernel where supported (an input error when
+numba is missing), ``auto`` (default) the kernel when numba is there.  numba is imported only when the
+kernel is first used, so ``import shipman`` costs the same with or without it;
+its first compilation takes seconds and is cached on disk (``cache=True``).
 """
 
 from __future__ import annotations

@@ -21,6 +21,7 @@ import numpy as np
 from numba import njit
 
 from .. import state
+from ..physics import hull as _hull
 from . import layout
 
 # state layout (shipman.state); numba freezes globals into its cache, so a changed
@@ -31,14 +32,14 @@ assert (IU, IV, IR, IX, IY, IPSI, IP, IPHI, IDELTA, IN, N_STATES) == (
     state.IU, state.IV, state.IR, state.IX, state.IY, state.IPSI, state.IP, state.IPHI,
     state.IDELTA, state.IN, state.N_STATES)
 
-TANKER, MMG = layout.TANKER, layout.MMG
+TANKER, MMG, MMG4 = layout.TANKER, layout.MMG, layout.MMG4
 TANKER_C, TANKER_INV_MASS = layout.TANKER_C, layout.TANKER_INV_MASS
 (GRID_DELTA, GRID_N, GRID_VX, GRID_VY, GRID_AX, GRID_AY) = (
     layout.GRID_DELTA, layout.GRID_N, layout.GRID_VX, layout.GRID_VY, layout.GRID_AX, layout.GRID_AY)
 (EFF_KIND, EFF_SPEED, EFF_FROM, EFF_APPARENT, EFF_LOADS, EFF_SCALE, EFF_FX, EFF_FY,
- EFF_WINDAGE) = (layout.EFF_KIND, layout.EFF_SPEED, layout.EFF_FROM, layout.EFF_APPARENT,
-                 layout.EFF_LOADS, layout.EFF_SCALE, layout.EFF_FX, layout.EFF_FY,
-                 layout.EFF_WINDAGE)
+ EFF_STILL, EFF_WINDAGE) = (layout.EFF_KIND, layout.EFF_SPEED, layout.EFF_FROM,
+                            layout.EFF_APPARENT, layout.EFF_LOADS, layout.EFF_SCALE,
+                            layout.EFF_FX, layout.EFF_FY, layout.EFF_STILL, layout.EFF_WINDAGE)
 STEADY_FORCE, WIND = layout.STEADY_FORCE, layout.WIND
 ABSURD, INVALID = layout.ABSURD, layout.INVALID
 _C = {k: i for i, k in enumerate(layout.MMG_COLUMNS)}
@@ -48,6 +49,21 @@ _C = {k: i for i, k in enumerate(layout.MMG_COLUMNS)}
  M_AH, M_XR, M_XH, M_MMX, M_MMY, M_XGM, M_INVMMX, M_A11, M_A12, M_A22, M_EPSR, M_UFLOOR,
  M_USIGN, M_G) = range(len(layout.MMG_COLUMNS))
 assert _C["xH"] == M_XH and _C["a22_det"] == M_A22 and _C["G"] == M_G
+# mmg4 (layout.MMG4_COLUMNS): L, rho, the Son & Nomoto hull block from Q_HULL (X terms,
+# then the Y, K, N rows of 12 monomials each), then the named columns below
+assert layout.MMG4_HULL_KEYS == _hull.SON_NOMOTO_HULL_KEYS
+_C4 = {k: i for i, k in enumerate(layout.MMG4_COLUMNS)}
+Q_L, Q_RHO, Q_HULL = _C4["L"], _C4["rho"], _C4["Xuu"]
+Q_Y, Q_K, Q_N = _C4["Yv"], _C4["Kv"], _C4["Nv"]
+assert (Q_Y, Q_K, Q_N) == (Q_HULL + 5, Q_HULL + 17, Q_HULL + 29)
+(Q_WP0, Q_TAU, Q_XP, Q_CPV, Q_CPR, Q_DP, Q_K0, Q_K1, Q_K2, Q_TP, Q_KAPPA, Q_EPS, Q_GAMMA,
+ Q_CRR, Q_CRRRR, Q_CRRRV, Q_AR, Q_FALPHA, Q_CRX, Q_AH, Q_XR, Q_XH, Q_ZR, Q_C44, Q_DAMP,
+ Q_MMX, Q_MMY, Q_MXLXL, Q_XGM, Q_MINV, Q_EPSR, Q_UFLOOR, Q_G) = (
+    _C4[k] for k in ("wP0", "tau", "xP", "cpv", "cpr", "DP", "k0", "k1", "k2", "tP", "kappa",
+                     "epsilon", "gamma", "cRr", "cRrrr", "cRrrv", "AR", "f_alpha", "cRX", "aH",
+                     "xR", "xH", "zR", "c44", "damping", "m_mx", "m_my", "mxlxL", "xGm",
+                     "Minv00", "EPS_R", "U_FLOOR_FROUDE", "G"))
+assert _C4["Minv22"] == Q_MINV + 8 and Q_G == len(layout.MMG4_COLUMNS) - 1
 PI = math.pi
 
 
@@ -173,6 +189,114 @@ def _mmg_accelerations(u, v, r, delta, n, c, tx, ty, tn):
 
 
 @njit(cache=True, fastmath=False, error_model="numpy")
+def _sign(a):
+    """np.sign of a float (0 at +-0, NaN propagates)."""
+    if a > 0.0:
+        return 1.0
+    if a < 0.0:
+        return -1.0
+    if a == 0.0:
+        return 0.0
+    return a
+
+
+@njit(cache=True, fastmath=False, error_model="numpy", inline="always")
+def _sn_row(c, o, vp, rp, pp, phi, vvv, rrr, vvr, vrr, vvphi, vphiphi, rrphi, rphiphi):
+    """One of the Y', K', N' polynomials of physics.hull.son_nomoto_hull_forces (its
+    12 coefficients from column ``o``, the monomials in the order of hull._SN_TERMS)."""
+    return (c[o] * vp + c[o + 1] * rp + c[o + 2] * pp + c[o + 3] * phi + c[o + 4] * vvv
+            + c[o + 5] * rrr + c[o + 6] * vvr + c[o + 7] * vrr + c[o + 8] * vvphi
+            + c[o + 9] * vphiphi + c[o + 10] * rrphi + c[o + 11] * rphiphi)
+
+
+@njit(cache=True, fastmath=False, error_model="numpy")
+def _mmg4_forces(u, v, r, p, phi, delta, n, c):
+    """Hull + propeller + rudder loads X, Y, K, N [N, N, N m, N m] with the roll
+    restoring and damping moments: shipman.models.mmg4.MMG4.forces."""
+    L = c[Q_L]
+    rho = c[Q_RHO]
+    # physics.hull.regularised_speed
+    U2 = u * u + v * v
+    floor = c[Q_UFLOOR] * math.sqrt(c[Q_G] * L)
+    rl = c[Q_EPSR] * r * L
+    Ue = (U2 ** 4.0 + rl ** 8.0 + floor ** 8.0) ** 0.125
+    U = math.sqrt(U2)
+    # physics.hull.son_nomoto_hull_forces
+    up = u / Ue
+    vp = v / Ue
+    rp = r * L / Ue
+    pp = p * L / Ue
+    vvv = vp ** 3
+    rrr = rp ** 3
+    vvr = vp * vp * rp
+    vrr = vp * rp * rp
+    vvphi = vp * vp * phi
+    vphiphi = vp * phi * phi
+    rrphi = rp * rp * phi
+    rphiphi = rp * phi * phi
+    h = Q_HULL
+    Xp = (c[h] * up * abs(up) + c[h + 1] * vp * rp + c[h + 2] * vp * vp
+          + c[h + 3] * rp * rp + c[h + 4] * phi * phi)
+    Yp = _sn_row(c, Q_Y, vp, rp, pp, phi, vvv, rrr, vvr, vrr, vvphi, vphiphi, rrphi, rphiphi)
+    Kp = _sn_row(c, Q_K, vp, rp, pp, phi, vvv, rrr, vvr, vrr, vvphi, vphiphi, rrphi, rphiphi)
+    Np = _sn_row(c, Q_N, vp, rp, pp, phi, vvv, rrr, vvr, vrr, vvphi, vphiphi, rrphi, rphiphi)
+    q = 0.5 * rho * L * L * U * U
+    XH = q * Xp
+    YH = q * Yp
+    KH = q * L * Kp
+    NH = q * L * Np
+    # physics.propeller.wake_son_nomoto
+    s = vp + c[Q_XP] * rp
+    wP = c[Q_WP0] - c[Q_TAU] * (s * s + c[Q_CPV] * vp + c[Q_CPR] * rp)
+    uP = u * (1.0 - wP)
+    # physics.propeller.thrust
+    D = c[Q_DP]
+    an = abs(n)
+    T = rho * D ** 4.0 * (c[Q_K0] * n * an + c[Q_K1] * an * uP / D
+                          + c[Q_K2] * uP * abs(uP) / (D * D))
+    # physics.rudder.inflow_son_nomoto (and _slipstream_term)
+    qR = uP * abs(uP) + c[Q_KAPPA] * (8.0 * T / (rho * PI * D * D))
+    uR = c[Q_EPS] * _sign(qR) * math.sqrt(abs(qR))
+    # physics.rudder.lateral_inflow_son_nomoto
+    vR = -U * (c[Q_GAMMA] * vp + c[Q_CRR] * rp + c[Q_CRRRR] * rp ** 3
+               + c[Q_CRRRV] * rp * rp * vp)
+    # physics.rudder.normal_force
+    alpha = delta - math.atan2(vR, uR)
+    FN = 0.5 * rho * c[Q_AR] * c[Q_FALPHA] * (uR * uR + vR * vR) * math.sin(alpha)
+    # physics.rudder.rudder_forces with t_R = 1 - c_RX, x_R L, x_H L
+    sd = math.sin(delta)
+    cd = math.cos(delta)
+    tR = 1.0 - c[Q_CRX]
+    aH = c[Q_AH]
+    XR = -(1.0 - tR) * FN * sd
+    YR = -(1.0 + aH) * FN * cd
+    NR = -(c[Q_XR] * L + aH * (c[Q_XH] * L)) * FN * cd
+    KR = -(c[Q_ZR] * L) * YR
+    K = KH + KR - c[Q_C44] * phi - c[Q_DAMP] * p
+    return XH + (1.0 - c[Q_TP]) * T + XR, YH + YR, K, NH + NR
+
+
+@njit(cache=True, fastmath=False, error_model="numpy")
+def _mmg4_accelerations(u, v, r, p, phi, delta, n, c, tx, ty, tk, tn):
+    """du/dt, dv/dt, dr/dt, dp/dt: shipman.models.mmg4.MMG4.accelerations and MMG4.solve
+    (the mass matrix inverted once per run, layout.MMG4_CONSTANT_KEYS)."""
+    X, Y, K, N = _mmg4_forces(u, v, r, p, phi, delta, n, c)
+    X = X + tx
+    Y = Y + ty
+    K = K + tk
+    N = N + tn
+    b0 = Y - c[Q_MMX] * u * r
+    b1 = K + c[Q_MXLXL] * u * r
+    b2 = N - c[Q_XGM] * u * r
+    m = Q_MINV
+    dv = c[m] * b0 + c[m + 1] * b1 + c[m + 2] * b2
+    dp = c[m + 3] * b0 + c[m + 4] * b1 + c[m + 5] * b2
+    dr = c[m + 6] * b0 + c[m + 7] * b1 + c[m + 8] * b2
+    du = (X + c[Q_MMY] * v * r + c[Q_XGM] * r * r) / c[Q_MMX]
+    return du, dv, dr, dp
+
+
+@njit(cache=True, fastmath=False, error_model="numpy")
 def _tanker_accelerations(u, v, r, delta, n, k, tx, ty, tn):
     """du/dt, dv/dt, dr/dt: shipman.models.vbg_tanker.VBGTanker.accelerations.
 
@@ -240,9 +364,25 @@ def _blendermann_loads(Vr, gamma, scale, w, o):
     return q * CX * AF, q * CY * AL, q * CK * AL * HM, q * CN * AL * Loa
 
 
+@njit(cache=True, fastmath=False, error_model="numpy", inline="always")
+def _apparent_wind(c, s, gx, gy, wx, wy):
+    """Apparent wind speed and angle of the air ``(wx, wy)`` seen from a ship moving
+    over the ground with ``(gx, gy)``, heading ``psi`` (``c, s`` = cos, sin psi):
+    the end of shipman.environment.wind.relative_wind."""
+    # kinematics.earth_to_body of the air relative to the ship
+    ex = wx - gx
+    ey = wy - gy
+    ua = ex * c + ey * s
+    va = -ex * s + ey * c
+    return math.hypot(ua, va), math.atan2(-va, -ua)
+
+
 @njit(cache=True, fastmath=False, error_model="numpy")
-def _true_wind_loads(u, v, psi, cx, cy, speed, frm, scale, w, o):
-    """shipman.environment.wind.relative_wind, then the Blendermann loads."""
+def _true_wind_loads(u, v, psi, cx, cy, speed, frm, scale, still, w, o):
+    """shipman.environment.wind.relative_wind, then the Blendermann loads; with
+    ``still`` those loads less the loads of the ship's own motion through still air
+    (wind.Wind.forces with beyond_still_air: relative_wind with true wind speed 0
+    from 0, the same windage and scale, subtracted component by component)."""
     c = math.cos(psi)
     s = math.sin(psi)
     # kinematics.ground_velocity
@@ -251,18 +391,25 @@ def _true_wind_loads(u, v, psi, cx, cy, speed, frm, scale, w, o):
     # wind.true_wind_velocity
     wx = -speed * math.cos(frm)
     wy = -speed * math.sin(frm)
-    # kinematics.earth_to_body of the air relative to the ship
-    ex = wx - gx
-    ey = wy - gy
-    ua = ex * c + ey * s
-    va = -ex * s + ey * c
-    return _blendermann_loads(math.hypot(ua, va), math.atan2(-va, -ua), scale, w, o)
+    Vr, gamma = _apparent_wind(c, s, gx, gy, wx, wy)
+    fx, fy, fk, fn = _blendermann_loads(Vr, gamma, scale, w, o)
+    if still:
+        # true_wind_velocity(0.0, 0.0) = (-0.0 * cos 0, -0.0 * sin 0) = (-0.0, -0.0)
+        V0, g0 = _apparent_wind(c, s, gx, gy, -0.0, -0.0)
+        sx, sy, sk, sn = _blendermann_loads(V0, g0, scale, w, o)
+        fx = fx - sx
+        fy = fy - sy
+        fk = fk - sk
+        fn = fn - sn
+    return fx, fy, fk, fn
 
 
 @njit(cache=True, fastmath=False, error_model="numpy", inline="always")
 def _forces(kh, u, v, psi, cx, cy, grid, eff):
     """Sum of the body loads X, Y, K, N of the member's force effects ``eff`` (rows in
-    layout order), as shipman.environment.PreparedEnvironment.forces adds them."""
+    layout order), as shipman.environment.PreparedEnvironment.forces adds them (K is
+    used by mmg4 only; the 3-DOF models ignore it, as their NumPy versions do).  A
+    wind flagged EFF_STILL contributes its loads less those of still air."""
     tx = 0.0
     ty = 0.0
     tk = 0.0
@@ -285,9 +432,10 @@ def _forces(kh, u, v, psi, cx, cy, grid, eff):
             tk += grid[kh, a + 2] * sc
             tn += grid[kh, a + 3] * sc
         else:
+            # a true wind; EFF_STILL: its loads beyond those of still air (wind.Wind)
             fx, fy, fk, fn = _true_wind_loads(u, v, psi, cx, cy, grid[kh, int(eff[e, EFF_SPEED])],
                                               grid[kh, int(eff[e, EFF_FROM])], eff[e, EFF_SCALE],
-                                              eff[e], EFF_WINDAGE)
+                                              eff[e, EFF_STILL] != 0.0, eff[e], EFF_WINDAGE)
             tx += fx
             ty += fy
             tk += fk
@@ -315,8 +463,12 @@ def _rhs(code, kh, W, src, dst, c, grid, eff, has_current, varies):
     tx, ty, tk, tn = _forces(kh, u, v, psi, cx, cy, grid, eff)
     delta = grid[kh, GRID_DELTA]
     n = grid[kh, GRID_N]
+    dp = 0.0
     if code == TANKER:
         du, dv, dr = _tanker_accelerations(u, v, r, delta, n, c, tx, ty, tn)
+    elif code == MMG4:
+        du, dv, dr, dp = _mmg4_accelerations(u, v, r, W[src, IP], W[src, IPHI], delta, n, c,
+                                             tx, ty, tk, tn)
     else:
         du, dv, dr = _mmg_accelerations(u, v, r, delta, n, c, tx, ty, tn)
     cs = math.cos(psi)
@@ -338,7 +490,7 @@ def _rhs(code, kh, W, src, dst, c, grid, eff, has_current, varies):
     W[dst, IX] = dx
     W[dst, IY] = dy
     W[dst, IPSI] = r
-    W[dst, IP] = 0.0
+    W[dst, IP] = dp
     W[dst, IPHI] = W[src, IP]
     W[dst, IDELTA] = 0.0
     W[dst, IN] = 0.0

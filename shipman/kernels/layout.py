@@ -9,7 +9,7 @@ check import no numba.
 from __future__ import annotations
 
 #: model codes of the kernel
-TANKER, MMG = 0, 1
+TANKER, MMG, MMG4 = 0, 1, 2
 
 #: MMG coefficients and geometry after :meth:`shipman.models.mmg.MMG.prepare`
 #: (depth folded in), in the kernel's column order
@@ -24,6 +24,27 @@ MMG_INERTIA_KEYS = ("m_mx", "m_my", "xGm", "inv_m_mx", "a11_det", "a12_det", "a2
 #: constants of :mod:`shipman.physics.hull`, passed per call (not frozen into the cache)
 MMG_HULL_CONSTANTS = ("EPS_R", "U_FLOOR_FROUDE", "U_SIGN_FROUDE", "G")
 MMG_COLUMNS = MMG_KEYS + MMG_INERTIA_KEYS + MMG_HULL_CONSTANTS
+
+#: the Son & Nomoto hull coefficients of :func:`shipman.physics.hull.son_nomoto_hull_forces`
+#: (the order of ``hull.SON_NOMOTO_HULL_KEYS``: X terms, then Y, K, N by the monomials
+#: of ``hull._SN_TERMS``; checked in :mod:`shipman.kernels.jit`)
+MMG4_HULL_KEYS = ("Xuu", "Xvr", "Xvv", "Xrr", "Xphiphi") + tuple(
+    f"{f}{k}" for f in "YKN" for k in ("v", "r", "p", "phi", "vvv", "rrr", "vvr", "vrr",
+                                       "vvphi", "vphiphi", "rrphi", "rphiphi"))
+#: the propeller and rudder terms of :meth:`shipman.models.mmg4.MMG4.forces` after
+#: :meth:`~shipman.models.mmg4.MMG4.prepare` (depth folded in), in the kernel's order
+MMG4_KEYS = ("L", "rho") + MMG4_HULL_KEYS + (
+    "wP0", "tau", "xP", "cpv", "cpr", "DP", "k0", "k1", "k2", "tP", "kappa", "epsilon",
+    "gamma", "cRr", "cRrrr", "cRrrv", "AR", "f_alpha", "cRX", "aH", "xR", "xH", "zR")
+#: constant terms of MMG4.forces (roll restoring rho g V GM, roll damping) and of
+#: MMG4.solve (the mass terms of its right-hand side and the inverse of its mass matrix,
+#: row-major ``Minv<i><j>`` in the order v, p, r), computed by
+#: :func:`shipman.kernels.pack.mmg4_constants`
+MMG4_CONSTANT_KEYS = ("c44", "damping", "m_mx", "m_my", "mxlxL", "xGm") + tuple(
+    f"Minv{i}{j}" for i in range(3) for j in range(3))
+#: constants of :mod:`shipman.physics.hull`, passed per call
+MMG4_HULL_CONSTANTS = ("EPS_R", "U_FLOOR_FROUDE", "G")
+MMG4_COLUMNS = MMG4_KEYS + MMG4_CONSTANT_KEYS + MMG4_HULL_CONSTANTS
 
 #: the Van Berlekom & Goddard thrust and rudder-inflow terms after
 #: :meth:`shipman.models.vbg_tanker.VBGTanker.prepare`; then its coefficient matrix
@@ -44,9 +65,11 @@ STEADY_FORCE, WIND = 0, 1
 #: columns of a member's effect table (n_effects, k): the kind; for a wind the grid
 #: columns of its true speed and direction, whether its loads are tabulated (a logged
 #: apparent wind) and the grid column of those 4 loads, its scale; for a steady force
-#: its north and east components; then the windage (:data:`WINDAGE_KEYS`)
+#: its north and east components; for a wind whether its loads are those beyond the
+#: loads of the ship's own motion through still air (``Wind(beyond_still_air=True)``:
+#: 1.0, else 0.0); then the windage (:data:`WINDAGE_KEYS`)
 (EFF_KIND, EFF_SPEED, EFF_FROM, EFF_APPARENT, EFF_LOADS, EFF_SCALE, EFF_FX, EFF_FY,
- EFF_WINDAGE) = range(9)
+ EFF_STILL, EFF_WINDAGE) = range(10)
 
 #: Blendermann windage of :class:`shipman.environment.wind.Windage`, in column order
 WINDAGE_KEYS = ("rho_air", "AF_m2", "AL_m2", "Loa_m", "sL_m", "sH_m", "CDt", "CDl_AF_bow",

@@ -13,40 +13,47 @@ from typing import Mapping
 import numpy as np
 
 from ..environment import GridCurrent
-from ..environment.current import Current, TableCurrent, TidalCurrent
+from ..environment.current import Current, LinearCurrent, TableCurrent, TidalCurrent
 from ..environment.steady_force import SteadyForce
 from ..environment.wind import MemberWind, RelativeWindSeries, Wind, WindSeries
 from ..errors import InputError
+from ..models import mmg4 as _mmg4
 from ..models.mmg import MMG
+from ..models.mmg4 import MMG4
 from ..models.vbg_tanker import VBGTanker
 from ..physics import hull
 from . import layout
 
 #: current effects whose prepared form is a :class:`~shipman.environment.GridCurrent`
-CURRENT_EFFECTS = (Current, TableCurrent, TidalCurrent)
-#: wind effects the kernel evaluates (Blendermann coefficients only)
+CURRENT_EFFECTS = (Current, TableCurrent, TidalCurrent, LinearCurrent)
+#: wind effects the kernel evaluates (Blendermann coefficients only; a steady ``Wind``
+#: also with ``beyond_still_air``, the diagnosis' unlogged wind)
 WIND_EFFECTS = (Wind, WindSeries, RelativeWindSeries, MemberWind)
 
 
 def model_code(model, params: Mapping) -> int | None:
     """The kernel's code for ``model`` with these parameters, or None (unsupported).
 
-    Supported: the Van Berlekom & Goddard tanker, and the MMG standard method
-    with every form at its default (``shipman.models.mmg`` module docstring);
-    not subclasses such as ``mmg4``.
+    Supported: the Van Berlekom & Goddard tanker, the MMG standard method with
+    every form at its default (``shipman.models.mmg`` module docstring), and the
+    4-DOF Son & Nomoto model ``mmg4`` (which has no selectable forms; should it
+    gain some, only their defaults are compiled); not other subclasses.
     """
     if type(model) is VBGTanker:
         return layout.TANKER
-    if type(model) is MMG:
-        for topic, variants in model.forms.items():
-            if params.get(f"form_{topic}", next(iter(variants))) != next(iter(variants)):
-                return None
-        return layout.MMG
-    return None
+    code = {MMG: layout.MMG, MMG4: layout.MMG4}.get(type(model))
+    if code is None:
+        return None
+    for topic, variants in model.forms.items():
+        if params.get(f"form_{topic}", next(iter(variants))) != next(iter(variants)):
+            return None
+    return code
 
 
 def environment_supported(environment) -> bool:
-    """True when every current and force effect of ``environment`` is one the kernel has."""
+    """True when every current and force effect of ``environment`` is one the kernel has
+    (a wind with Blendermann coefficients, also one whose loads are those beyond still
+    air: :attr:`shipman.environment.wind.Wind.beyond_still_air`)."""
     if environment is None:
         return True
     for e in environment.effects:
@@ -83,10 +90,38 @@ def _column(value, B):
     return np.broadcast_to(np.asarray(value, dtype=float), (B,))
 
 
+def mmg4_constants(c: Mapping, B: int) -> dict:
+    """The run-constant terms of :meth:`shipman.models.mmg4.MMG4.forces` and
+    :meth:`~shipman.models.mmg4.MMG4.solve` (:data:`~shipman.kernels.layout.MMG4_CONSTANT_KEYS`),
+    each ``(B,)``, written as those methods write them, from the prepared parameters ``c``."""
+    L, rho = c["L"], c["rho"]
+    # MMG4.forces: restoring and damping of roll
+    c44 = _mmg4.G * c["mass"] * c["GM"]
+    q5 = 0.5 * rho * L ** 5
+    damping = 2.0 * c["roll_damping_ratio"] * np.sqrt((c["Ix"] + c["Jx"]) * q5 * c44)
+    # MMG4.solve: the mass matrix (v, p, r) and the mass terms of its right-hand side
+    q3 = 0.5 * rho * L ** 3
+    q5 = q3 * L * L
+    m, xG = c["mass"], c["xG"]
+    mx, my = c["mx"] * q3, c["my"] * q3
+    M = np.zeros((B, 3, 3))
+    M[:, 0, 0] = m + my
+    M[:, 0, 1] = M[:, 1, 0] = -my * c["ly"] * L
+    M[:, 0, 2] = M[:, 2, 0] = m * xG + my * c["alphay"] * L
+    M[:, 1, 1] = (c["Ix"] + c["Jx"]) * q5
+    M[:, 2, 2] = (c["Iz"] + c["Jz"]) * q5 + m * xG * xG
+    inv = np.linalg.inv(M)
+    out = {"c44": c44, "damping": damping, "m_mx": m + mx, "m_my": m + my,
+           "mxlxL": mx * c["lx"] * L, "xGm": xG * m}
+    out.update({f"Minv{i}{j}": inv[:, i, j] for i in range(3) for j in range(3)})
+    return {k: _column(v, B) for k, v in out.items()}
+
+
 def pack_model(code: int, P: Mapping, B: int, invalid_mask: np.ndarray):
     """Prepared parameters as ``(rows (B, k), grounded (B,))``.
 
-    ``rows`` holds :data:`~shipman.kernels.layout.MMG_COLUMNS`, or the tanker's
+    ``rows`` holds :data:`~shipman.kernels.layout.MMG_COLUMNS`,
+    :data:`~shipman.kernels.layout.MMG4_COLUMNS`, or the tanker's
     :data:`~shipman.kernels.layout.TANKER_KEYS`, ``C`` and ``inv_mass``;
     ``grounded`` the MMG members the model calls invalid whatever their state
     (depth at or below the draught).
@@ -96,6 +131,12 @@ def pack_model(code: int, P: Mapping, B: int, invalid_mask: np.ndarray):
         cols.append(np.broadcast_to(np.asarray(P["C"], float), (B, 3, 12)).reshape(B, 36))
         cols.append(np.broadcast_to(np.asarray(P["inv_mass"], float), (B, 3)))
         grounded = np.zeros(B, dtype=np.bool_)
+    elif code == layout.MMG4:
+        const = mmg4_constants(P, B)
+        cols = [_column(P[k], B)[:, None] for k in layout.MMG4_KEYS]
+        cols += [const[k][:, None] for k in layout.MMG4_CONSTANT_KEYS]
+        cols += [_column(getattr(hull, k), B)[:, None] for k in layout.MMG4_HULL_CONSTANTS]
+        grounded = np.ascontiguousarray(invalid_mask, dtype=np.bool_)
     else:
         inertia = P["_inertia"]
         cols = [_column(P.get(k, 1.0) if k == "side_asymmetry" else P[k], B)[:, None]
@@ -204,6 +245,8 @@ def pack_environment(environment, times: np.ndarray, B: int, dgrid, ngrid):
         eff[:, j, layout.EFF_FROM] = col + 1
         eff[:, j, layout.EFF_APPARENT] = apparent
         eff[:, j, layout.EFF_SCALE] = _column(e.params["scale"], B)
+        # wind.Wind.forces: less the loads of the ship's motion through still air
+        eff[:, j, layout.EFF_STILL] = 1.0 if (type(e) is Wind and e.beyond_still_air) else 0.0
         eff[:, j, layout.EFF_WINDAGE:] = _windage_row(e.windage)
         grid[:, :, col] = speed
         grid[:, :, col + 1] = frm

@@ -3,11 +3,12 @@
 The NumPy engine (:func:`shipman.engine.simulate`) is the reference.  Every bundled
 trial is replayed with its ship through both, with per-member coefficients and
 water depths and with currents, steady forces and winds; states must agree to
-1e-10 of their scale (positions: of the track length), members must fail at
-the same instant for the same reason, and unsupported cases must give the
-engine's result exactly.
+1e-10 of their scale (positions: of the track length; roll rate and heel: of
+1 rad(/s)), members must fail at the same instant for the same reason, and
+unsupported cases must give the engine's result exactly.
 """
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -18,7 +19,7 @@ import yaml
 from shipman import kernels
 from shipman.engine import Actuators, simulate
 from shipman.environment import Environment, parse_waves
-from shipman.environment.current import Current, TableCurrent
+from shipman.environment.current import Current, LinearCurrent, TableCurrent
 from shipman.environment.steady_force import SteadyForce
 from shipman.environment.wind import LoggedWind, MemberWind, Wind
 from shipman.errors import InputError
@@ -130,9 +131,10 @@ def _environment(kind, ship, trial, x0, batch=B):
         const = Current(speed_mps=0.08 * U * k, set_deg=40.0 + 70.0 * k)
         table = TableCurrent([0.0, T / 3, T], [0.03 * U, 0.12 * U, 0.06 * U], [30.0, 350.0, 80.0])
         return Environment([const, table])
-    if kind == "forces":
+    if kind in ("forces", "isherwood"):
+        options = {"coefficients": "isherwood"} if kind == "isherwood" else None
         wind = Wind(speed_mps=15.0 * math.sqrt(L / 320.0) * (1.0 + 0.2 * k),
-                    from_deg=300.0 - 50.0 * k)
+                    from_deg=300.0 - 50.0 * k, windage_options=options)
         force = SteadyForce(fx_N=2e-4 * m * np.cos(k), fy_N=2e-4 * m * np.sin(k + 1.0))
         current = Current(speed_mps=0.05 * U, set_deg=120.0)
         return Environment.for_ship(ship, [current, force, wind])
@@ -141,17 +143,22 @@ def _environment(kind, ship, trial, x0, batch=B):
 
 # --------------------------------------------------------------------------- agreement
 @needs_numba
-@pytest.mark.parametrize("kind", ["calm", "currents", "forces"])
+@pytest.mark.parametrize("kind", ["calm", "currents", "forces", "isherwood"])
 @pytest.mark.parametrize("path", TRIALS, ids=[f"{p.parent.name}/{p.stem}" for p in TRIALS])
 def test_bundled_trials_agree(path, kind):
+    """Every bundled trial's model (tanker, mmg, the 4-DOF mmg4 of the S-175 trials) is
+    compiled and agrees; with Isherwood wind coefficients, which the kernel lacks, the
+    replay falls back to the engine, unchanged (over the first 300 s: it is exact)."""
     ship = _ship_of(path)
     trial = read_trial(path)
     model, P, X0, logs, duration, dt = _case(ship, trial)
     env = _environment(kind, ship, trial, X0[0])
+    if kind == "isherwood":
+        duration = min(duration, 300.0)
     a = _engine(model, P, X0, logs, duration, dt, env)
     assert all(s.ok for s in a.status)
-    if not kernels.supported(model, P, env):
-        # e.g. the 4-DOF mmg4 (roll): the replay falls back to the engine, unchanged
+    assert kernels.supported(model, P, env) == (kind != "isherwood")
+    if kind == "isherwood":
         c = kernels.simulate_replay(model, P, X0, logs, duration, dt, Actuators(1.0, 1.0), env)
         assert "kernel" not in c.info
         assert np.array_equal(a.states, c.states, equal_nan=True)
@@ -172,6 +179,69 @@ def test_logged_wind_agrees():
                      _kernel(model, P, X0, logs, duration, dt, e), float(ship.L))
 
 
+#: the diagnosis' cases: a trial and its ship (mmg, vbg_tanker, the 4-DOF mmg4)
+DIAGNOSIS_TRIALS = {"mmg": ("concealed/current_turning.csv", "kvlcc2.yaml"),
+                    "vbg_tanker": ("tran2014/zigzag.csv", "esso_190k.yaml"),
+                    "mmg4": ("concealed/wind_unlogged.csv", "s175.yaml")}
+
+
+def _unlogged_wind(ship, options=None):
+    """The diagnosis' unlogged wind (candidates._unlogged_wind_apply): per member, loads
+    beyond those of still air; member 2 feels no wind (its loads are exactly zero)."""
+    L = float(ship.L)
+    speed = 15.0 * math.sqrt(L / 320.0) * np.array([0.4, 1.0, 0.0, 1.6])
+    return Wind(speed_mps=speed, from_deg=np.array([0.0, 95.0, 0.0, 212.0]),
+                windage_options=options, beyond_still_air=True).bind(ship)
+
+
+@needs_numba
+@pytest.mark.parametrize("name", list(DIAGNOSIS_TRIALS))
+def test_diagnosis_effects_agree_or_fall_back(name):
+    """The diagnosis' tidal current (linear in time, per member) and its unlogged wind
+    (loads beyond those of the ship's own motion through still air, per member, with a
+    member in no wind) are compiled and agree, alone and together, for every model of
+    the kernel (mmg4: the still air's roll moment K too); the still-air loads do
+    matter; with Isherwood coefficients the same wind runs in the engine, unchanged."""
+    trial_file, ship_file = DIAGNOSIS_TRIALS[name]
+    ship = load_ship(ROOT / "ships" / ship_file)
+    trial = read_trial(ROOT / "trials" / trial_file)
+    model, P, X0, logs, duration, dt = _case(ship, trial)
+    assert model.name == name
+    L = float(ship.L)
+    tidal = LinearCurrent.from_components(np.array([0.1, -0.2, 0.0, 0.3]), np.array([0.2, 0.1, 0.0, -0.1]),
+                                          np.array([-0.1, 0.3, 0.0, 0.2]), np.array([0.4, 0.0, 0.0, 0.1]),
+                                          np.full(4, duration))
+    wind = _unlogged_wind(ship)
+    runs = {}
+    for key, effects in (("tidal", [tidal]), ("wind", [wind]), ("both", [tidal, wind])):
+        env = Environment.for_ship(ship, effects)
+        assert kernels.use_kernel(model, P, env), key
+        a = _engine(model, P, X0, logs, duration, dt, env)
+        assert all(s.ok for s in a.status), key
+        runs[key] = b = _kernel(model, P, X0, logs, duration, dt, env)
+        assert_agree(a, b, L)
+    # the member in no wind feels nothing: it replays as in calm water, bit for bit
+    calm = _kernel(model, P, X0, logs, duration, dt)
+    assert np.array_equal(runs["wind"].states[2], calm.states[2], equal_nan=True)
+    assert np.nanmax(np.abs(runs["wind"].states[[0, 1, 3]][..., [IX, IY]]
+                            - calm.states[[0, 1, 3]][..., [IX, IY]])) > 1e3 * TOL * L
+    # without the still-air subtraction the windy members go elsewhere
+    full = wind.with_params()
+    full.beyond_still_air = False
+    whole = _kernel(model, P, X0, logs, duration, dt, Environment([full]))
+    assert np.nanmax(np.abs(whole.states[..., [IX, IY]] - runs["wind"].states[..., [IX, IY]])) \
+        > 1e3 * TOL * L
+    if name == "mmg4":
+        assert np.nanmax(np.abs(runs["wind"].states[:, :, IPHI] - calm.states[:, :, IPHI])) > 1e3 * TOL
+    # the fallback: the same unlogged wind with Isherwood coefficients, which the kernel lacks
+    short = min(duration, 300.0)
+    env = Environment.for_ship(ship, [tidal, _unlogged_wind(ship, {"coefficients": "isherwood"})])
+    assert not kernels.supported(model, P, env)
+    a = _engine(model, P, X0, logs, short, dt, env)
+    c = kernels.simulate_replay(model, P, X0, logs, short, dt, Actuators(1.0, 1.0), env)
+    assert "kernel" not in c.info and np.array_equal(a.states, c.states, equal_nan=True)
+
+
 @needs_numba
 @pytest.mark.skipif(not FRT_RUN.exists(), reason=f"real data not present: {FRT_RUN}")
 def test_real_free_running_run_agrees():
@@ -186,6 +256,86 @@ def test_real_free_running_run_agrees():
     for env in (None, true, rel, mixed):
         assert_agree(_engine(model, P, X0, logs, duration, dt, env),
                      _kernel(model, P, X0, logs, duration, dt, env), float(ship.L))
+
+
+def _mmg4_members(ship, P, B_):
+    """Per-member mmg4 parameters exercising every term the S-175 file leaves at zero
+    (roll-rate hull terms, k2, the asymmetric wake terms, extra roll damping) and a
+    member with G off midship."""
+    rng = np.random.default_rng(7)
+    P = dict(P)
+    for k, scale in (("Yp", 1e-4), ("Kp", 2e-6), ("cpv", 0.05), ("cpr", 0.05), ("k2", 0.05)):
+        P[k] = P[k] + scale * rng.standard_normal(B_)
+    P["roll_damping_ratio"] = np.linspace(0.0, 0.15, B_)
+    P["xG"] = np.linspace(0.0, -0.02 * float(ship.L), B_)
+    return P
+
+
+@needs_numba
+def test_mmg4_members_with_wind_agree():
+    """S-175 (mmg4) zigzag, every coefficient per member, a per-member true wind with
+    its roll moment K, a steady force and a tidal current: the heel and roll rate agree
+    to 1e-10, and the wind's roll moment does matter (the test would notice its loss)."""
+    path = ROOT / "trials" / "concealed" / "sparse_latlon_zigzag.csv"
+    ship = _ship_of(path)
+    trial = read_trial(path)
+    model, P, X0, logs, duration, dt = _case(ship, trial)
+    assert model.name == "mmg4"
+    P = _mmg4_members(ship, P, B)
+    m = float(ship.mass_kg)
+    k = np.arange(B, dtype=float)
+    wind = Wind(speed_mps=np.array([12.0, 25.0, 18.0, 30.0]), from_deg=np.array([80.0, 270.0, 10.0, 135.0]),
+                scale=np.array([1.0, 1.5, 0.5, 2.0]))
+    force = SteadyForce(fx_N=1e-4 * m * np.cos(k), fy_N=1e-4 * m * np.sin(k + 1.0))
+    tidal = LinearCurrent.from_components(np.array([0.1, -0.2, 0.0, 0.3]), np.array([0.2, 0.1, 0.0, -0.1]),
+                                          np.array([-0.1, 0.3, 0.0, 0.2]), np.array([0.4, 0.0, 0.0, 0.1]),
+                                          np.full(B, duration))
+    env = Environment.for_ship(ship, [tidal, force, wind])
+    assert kernels.use_kernel(model, P, env)
+    a = _engine(model, P, X0, logs, duration, dt, env)
+    assert all(s.ok for s in a.status)
+    assert_agree(a, _kernel(model, P, X0, logs, duration, dt, env), float(ship.L))
+    # the same run without the wind's roll moment (CK = 0) heels differently
+    bound = env.effects[-1]
+    no_k = bound.with_params()
+    no_k.windage, no_k.bound = dataclasses.replace(bound.windage, kappa=0.0), True
+    c = _engine(model, P, X0, logs, duration, dt, Environment([tidal, force, no_k]))
+    assert np.nanmax(np.abs(a.states[:, :, IPHI] - c.states[:, :, IPHI])) > 1e3 * TOL
+
+
+@needs_numba
+def test_mmg4_accelerations_agree():
+    """The compiled mmg4 right-hand side against MMG4.accelerations at scattered states
+    (large heel and roll rate, drift, astern, at rest, propeller reversed), with loads."""
+    from shipman.kernels import jit
+    from shipman.kernels.pack import broadcast_params, model_code, pack_model
+    ship = load_ship(ROOT / "ships" / "s175.yaml")
+    model = get_model(ship.model)
+    n_ = 64
+    rng = np.random.default_rng(3)
+    P = {k: (v * (1.0 + 0.05 * rng.standard_normal(n_)) if isinstance(v, float) else v)
+         for k, v in model.parameters(ship).items()}
+    P = _mmg4_members(ship, P, n_)
+    P["depth"] = np.where(np.arange(n_) % 3 == 0, np.inf, 2.0 * float(ship.particulars["T_m"]))
+    c = model.prepare(broadcast_params(P, n_))
+    rows, _ = pack_model(model_code(model, P), c, n_, np.zeros(n_, bool))
+    X = np.zeros((n_, 10))
+    X[:, IU] = rng.uniform(-2.0, 9.0, n_)
+    X[:, IV] = rng.uniform(-2.0, 2.0, n_)
+    X[:, IR] = rng.uniform(-0.03, 0.03, n_)
+    X[:, IP] = rng.uniform(-0.05, 0.05, n_)
+    X[:, IPHI] = rng.uniform(-0.5, 0.5, n_)
+    X[:2, [IU, IV, IR]] = 0.0
+    delta = rng.uniform(-0.6, 0.6, n_)
+    n = rng.uniform(-1.0, 2.0, n_)
+    m = float(ship.mass_kg)
+    tau = rng.standard_normal((n_, 4)) * np.array([1e-4 * m, 1e-4 * m, 1e-3 * m, 1e-2 * m])
+    ref = model.accelerations(X, delta, n, c, tau)
+    got = np.array([jit._mmg4_accelerations(X[i, IU], X[i, IV], X[i, IR], X[i, IP], X[i, IPHI],
+                                            delta[i], n[i], rows[i], *tau[i])
+                    for i in range(n_)])
+    scale = np.max(np.abs(ref), axis=0)
+    assert np.all(np.abs(got - ref) <= 1e-12 * scale), np.max(np.abs(got - ref) / scale, axis=0)
 
 
 def _astern_trial(tmp_path):
@@ -255,7 +405,9 @@ def _unsupported_cases():
     zig = read_trial(ROOT / "trials" / "tran2014" / "zigzag.csv")
     wind = read_trial(ROOT / "trials" / "concealed" / "wind_logged.csv")
     tanker = load_ship(ROOT / "ships" / "esso_190k.yaml")
-    yield "mmg4", load_ship(ROOT / "ships" / "s175.yaml"), zig, None
+    s175 = load_ship(ROOT / "ships" / "s175.yaml")
+    # mmg4 is compiled (test_bundled_trials_agree), not with waves
+    yield "mmg4 waves", s175, zig, Environment.for_ship(s175, [parse_waves("H=3,T=9,from=045")])
     ou = load_ship(ROOT / "ships" / "esso_osaka_model_ou.yaml")
     yield "mmg forms", ou, wind, None
     yield "waves", tanker, zig, Environment.for_ship(tanker, [parse_waves("H=3,T=9,from=000")])
@@ -263,7 +415,7 @@ def _unsupported_cases():
     yield "isherwood wind", tanker, zig, Environment.for_ship(tanker, [isher])
 
 
-@pytest.mark.parametrize("name", ["mmg4", "mmg forms", "waves", "isherwood wind"])
+@pytest.mark.parametrize("name", ["mmg4 waves", "mmg forms", "waves", "isherwood wind"])
 def test_unsupported_cases_fall_back_to_the_engine(name):
     _, ship, trial, env = next(c for c in _unsupported_cases() if c[0] == name)
     model, P, X0, logs, _, dt = _case(ship, trial, batch=2, depth=False)
