@@ -25,14 +25,28 @@ Manoeuvres (``kind``):
     Reverse (Bech) spiral: a PI helmsman holds a ladder of yaw rates; the
     mean rudder angle at each yaw rate gives the r-delta curve.
 ``stopping``
-    Crash stop: propeller command to ``astern_rpm`` at execute, rudder
-    amidships; ends when the ship is dead in the water.
+    Crash stop: propeller command to ``astern_rpm`` at execute (default
+    :data:`ASTERN_FRACTION` times the approach rpm, astern), rudder amidships;
+    ends when the ship is dead in the water.
+``straight``
+    Straight running: rudder ``rudder_deg`` (default 0) and the approach
+    propeller speed held for ``duration_s`` (default 20 L/U): a drift test in
+    wind or current.  Measures: :func:`track_measures`.
+``program``
+    A user's rudder/propeller programme (``program``, a
+    :class:`~shipman.io.programme.ProgrammeTable` from
+    :func:`~shipman.io.programme.read_programme`) run through
+    :class:`~shipman.programs.Schedule`; ``duration_s`` defaults to the
+    programme's last time.  Measures: :func:`track_measures`.
+
+Defaults: ``rudder_deg`` 35 deg (0 for ``straight``); ``zigzag_deg`` the
+rudder angle's magnitude (a 20/20 zigzag for ``rudder_deg=20``).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -43,16 +57,22 @@ from .errors import InputError
 from .models import IN, IPSI, IU, N_STATES, get_model
 
 KINDS = ("turning", "initial_turning", "zigzag", "pullout", "spiral", "reverse_spiral",
-         "stopping")
+         "stopping", "straight")
+#: the kind of a run driven by a user's programme (``--program FILE``), not a --manoeuvre
+PROGRAM = "program"
 KN = 1852.0 / 3600.0
+#: default astern propeller speed of a stopping manoeuvre: -ASTERN_FRACTION x |approach rpm|
+ASTERN_FRACTION = 0.8
+#: default rudder angle [deg] of the manoeuvres that turn (straight running: 0)
+DEFAULT_RUDDER_DEG = 35.0
 
 
 @dataclass
 class Manoeuvre:
     """What to simulate (interface units: degrees, rpm, knots as named)."""
 
-    kind: str = "turning"
-    rudder_deg: float = 35.0
+    kind: str | None = None          # None: "program" with a programme, else "turning"
+    rudder_deg: float | None = None  # None: DEFAULT_RUDDER_DEG (0 for straight, none for program)
     zigzag_deg: float | None = None
     rpm: float | None = None
     speed_kn: float | None = None
@@ -63,13 +83,29 @@ class Manoeuvre:
     hold_s: float | None = None
     dt_s: float | None = None
     spiral_steps_deg: tuple = ()
+    program: object | None = None     # a shipman.io.programme.ProgrammeTable
+
+    def __post_init__(self):
+        if self.kind is None:
+            self.kind = PROGRAM if self.program is not None else "turning"
+        if self.rudder_deg is None and self.kind != PROGRAM:
+            self.rudder_deg = 0.0 if self.kind == "straight" else DEFAULT_RUDDER_DEG
+        if self.kind == "zigzag" and self.zigzag_deg is None and self.rudder_deg is not None \
+                and math.isfinite(self.rudder_deg):
+            self.zigzag_deg = abs(float(self.rudder_deg))
 
     def validate(self, ship) -> None:
         problems = []
-        if self.kind not in KINDS:
+        if self.kind == PROGRAM:
+            problems += self._program_problems(ship)
+        elif self.kind not in KINDS:
             problems.append(f"--manoeuvre: unknown manoeuvre {self.kind!r} (one of {', '.join(KINDS)})")
+        elif self.program is not None:
+            problems.append(f"--program: a programme replaces the manoeuvre; give --program "
+                            f"without --manoeuvre {self.kind}")
         rmax = float(ship.rudder["max_deg"])
-        if not math.isfinite(self.rudder_deg) or abs(self.rudder_deg) > rmax + 1e-9:
+        if self.rudder_deg is not None and (not math.isfinite(self.rudder_deg)
+                                            or abs(self.rudder_deg) > rmax + 1e-9):
             problems.append(f"--rudder: {self.rudder_deg} deg exceeds the ship's rudder limit "
                             f"rudder.max_deg = {rmax} deg")
         if self.kind in ("turning", "zigzag", "pullout", "spiral") and self.rudder_deg == 0:
@@ -95,11 +131,12 @@ class Manoeuvre:
             if not math.isfinite(self.depth_m) or self.depth_m <= T:
                 problems.append(f"--depth: water depth {self.depth_m} m must exceed the draught "
                                 f"particulars.T_m = {T} m")
-        if self.kind == "stopping":
-            if self.astern_rpm is None:
-                problems.append("--astern-rpm: a stopping manoeuvre needs the astern propeller speed (negative rpm)")
-            elif not self.astern_rpm < 0:
+        if self.kind == "stopping" and self.astern_rpm is not None:
+            if not (self.astern_rpm < 0 and math.isfinite(self.astern_rpm)):
                 problems.append(f"--astern-rpm: must be negative (astern), got {self.astern_rpm}")
+            elif maxrpm is not None and -self.astern_rpm > maxrpm:
+                problems.append(f"--astern-rpm: {self.astern_rpm} exceeds propulsion.max_rpm = "
+                                f"{maxrpm} astern")
         if self.dt_s is not None and not (0 < self.dt_s <= 10):
             problems.append(f"--dt: must be in (0, 10] s, got {self.dt_s}")
         if self.hold_s is not None and not (self.hold_s > 0):
@@ -107,8 +144,33 @@ class Manoeuvre:
         if problems:
             raise InputError(problems=problems)
 
+    def _program_problems(self, ship) -> list[str]:
+        """A programme run: the programme itself (the ship's limits) and no flag of
+        the standard manoeuvres."""
+        if self.program is None:
+            return ["--program: give the programme file (--program FILE)"]
+        out = [f"{flag}: does not apply to --program (the programme gives the rudder and rpm)"
+               for flag, value in (("--rudder", self.rudder_deg), ("--zigzag", self.zigzag_deg),
+                                   ("--astern-rpm", self.astern_rpm), ("--hold", self.hold_s))
+               if value is not None]
+        try:
+            self.program.check(ship)
+        except InputError as err:
+            out.append(str(err))
+        if self.duration_s is None and not self.program.end_s > 0:
+            out.append(f"--duration: the programme {self.program.source} ends at 0 s; give "
+                       f"--duration")
+        return out
+
     def to_dict(self) -> dict:
-        return {k: v for k, v in asdict(self).items() if v not in (None, ())}
+        out = {}
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if f.name == "program" and v is not None:
+                v = v.to_dict()
+            if v is not None and v != ():
+                out[f.name] = v
+        return out
 
 
 @dataclass
@@ -175,7 +237,7 @@ def run_manoeuvre(ship, m: Manoeuvre, environment=None, params=None,
     x0[IU] = u0
     x0[IN] = n0
     x0[IPSI] = math.radians(m.heading_deg)
-    a = math.radians(m.rudder_deg)
+    a = math.radians(m.rudder_deg or 0.0)
     schedule = {}
     duration = m.duration_s
     if m.kind == "turning":
@@ -214,7 +276,16 @@ def run_manoeuvre(ship, m: Manoeuvre, environment=None, params=None,
         program = prog.YawRateControl(times, targets, n0, gain=gain, gain_i=gain / (0.5 * tL))
     elif m.kind == "stopping":
         duration = duration or 60 * tL
+        if m.astern_rpm is None:
+            m.astern_rpm = -ASTERN_FRACTION * abs(n0 * 60.0)
+            schedule["astern_rpm_default"] = f"-{ASTERN_FRACTION:g} x approach rpm"
         program = prog.Constant(0.0, m.astern_rpm / 60.0, stop_speed=DEAD_IN_WATER_MPS)
+    elif m.kind == "straight":
+        duration = duration or 20 * tL
+        program = prog.Constant(a, n0)
+    elif m.kind == PROGRAM:
+        duration = duration or m.program.end_s
+        program = m.program.schedule(n0)
     else:  # pragma: no cover - validate() rejects
         raise InputError(f"unknown manoeuvre {m.kind!r}")
     m.duration_s = float(duration)
@@ -226,9 +297,55 @@ def run_manoeuvre(ship, m: Manoeuvre, environment=None, params=None,
     approach = {"rpm": n0 * 60.0, "speed_mps": u0, "speed_kn": u0 / KN,
                 "heading_deg": m.heading_deg, "depth_m": m.depth_m}
     run = ManoeuvreRun(manoeuvre=m, result=res, approach=approach, schedule=schedule)
-    from .analysis.summary import manoeuvre_measures
-    run.measures = manoeuvre_measures(run, ship)
+    if m.kind in ("straight", PROGRAM):
+        run.measures = track_measures(run)
+    else:
+        from .analysis.summary import manoeuvre_measures
+        run.measures = manoeuvre_measures(run, ship)
     return run
+
+
+def track_measures(run: ManoeuvreRun) -> dict:
+    """Measures of straight running (a drift test) and of a programme (member 0).
+
+    Relative to the initial course line (through the start, along the initial
+    heading): ``distance_along_course_m`` and ``lateral_deviation_m`` (positive
+    to starboard of it) at the end, ``max_lateral_deviation_m`` (the largest
+    magnitude); ``track_angle_deg`` the direction of the net displacement from
+    the course line (positive to starboard); ``heading_change_deg`` (positive
+    to starboard) and ``max_heading_change_deg`` (largest magnitude, signed);
+    at the end ``final_speed_mps`` through the water, ``final_sog_mps`` and
+    ``final_cog_deg`` over the ground, ``drift_angle_deg`` ``atan2(-v, u)``;
+    ``approach_speed_mps``.
+    """
+    res = run.result
+    ch = res.member(0)
+    t, x, y, psi, u, v = (ch[k] for k in ("time", "x", "y", "psi", "u", "v"))
+    if len(t) < 2:
+        return {}
+    k = len(t) - 1
+    psi0 = float(psi[0])
+    dx, dy = x - x[0], y - y[0]
+    along = math.cos(psi0) * dx + math.sin(psi0) * dy
+    lateral = -math.sin(psi0) * dx + math.cos(psi0) * dy
+    dpsi = np.degrees(np.unwrap(psi) - psi0)
+    g = res.ground_velocity()[0, :k + 1]
+    imax = int(np.argmax(np.abs(lateral)))
+    jmax = int(np.argmax(np.abs(dpsi)))
+    from .io.jsonfile import jsonable
+    return jsonable({
+        "approach_speed_mps": float(np.hypot(u[0], v[0])),
+        "final_speed_mps": float(np.hypot(u[k], v[k])),
+        "final_sog_mps": float(np.hypot(g[k, 0], g[k, 1])),
+        "final_cog_deg": float(np.degrees(np.arctan2(g[k, 1], g[k, 0])) % 360.0),
+        "drift_angle_deg": float(np.degrees(np.arctan2(-v[k], u[k]))),
+        "heading_change_deg": float(dpsi[k]),
+        "max_heading_change_deg": float(dpsi[jmax]),
+        "distance_along_course_m": float(along[k]),
+        "lateral_deviation_m": float(lateral[k]),
+        "max_lateral_deviation_m": float(lateral[imax]),
+        "track_angle_deg": float(np.degrees(np.arctan2(lateral[k], along[k]))),
+    })
 
 
 def _spiral_ladder(a):

@@ -128,16 +128,25 @@ class Zigzag(Program):
 
 
 class Schedule(Program):
-    """Piecewise-constant commands: the i-th value of ``delta`` and ``n`` holds
-    from ``times[i]`` [s] to ``times[i+1]``; values of shape (len(times),) or
-    (len(times), batch)."""
+    """Commands from a table: with ``mode="hold"`` (default) piecewise constant, the
+    i-th value of ``delta`` and ``n`` holds from ``times[i]`` [s] to ``times[i+1]``
+    (the first value before ``times[0]``, the last after the last); with
+    ``mode="interpolate"`` linear between the rows (held beyond them), applied as
+    the value at the middle of each step (the actuators smooth the steps).
+    Values of shape (len(times),) or (len(times), batch)."""
 
-    def __init__(self, times, delta, n):
+    MODES = ("hold", "interpolate")
+
+    def __init__(self, times, delta, n, mode: str = "hold"):
         self.times = np.asarray(times, float)
         self._delta = np.asarray(delta, float)
         self._n = np.asarray(n, float)
         if np.any(np.diff(self.times) <= 0):
             raise InputError("schedule times must be strictly increasing")
+        if mode not in self.MODES:
+            raise InputError(f"schedule mode must be one of {', '.join(self.MODES)}, got {mode!r}")
+        self.mode = mode
+        self._rows = self.times
 
     def prepare(self, t0, dt, nsteps, batch, X0):
         super().prepare(t0, dt, nsteps, batch, X0)
@@ -145,8 +154,19 @@ class Schedule(Program):
         def full(a):
             return a if a.ndim == 2 else np.repeat(a[:, None], batch, axis=1)
 
-        self.delta = full(self._delta)
-        self.n = full(self._n)
+        delta, n = full(self._delta), full(self._n)
+        self.times = self._rows
+        if self.mode == "interpolate":
+            # one row per step: the table's value at the middle of the step
+            self.times = t0 + np.arange(max(nsteps, 1)) * dt
+            mid = self.times + dt / 2
+
+            def at_mid(a):
+                return np.stack([np.interp(mid, self._rows, a[:, i]) for i in range(batch)], axis=1)
+
+            delta, n = at_mid(delta), at_mid(n)
+        self.delta = delta
+        self.n = n
 
     def _index(self, t):
         return max(int(np.searchsorted(self.times, t + 1e-9, side="right")) - 1, 0)
@@ -263,3 +283,7 @@ class MemberSeries(Program):
         if t < self.first_end:
             return False
         return t >= self.end - 1e-9
+
+
+# ---------------------------------------------------------------------------
+# a user's rudder/rpm programme from a file (``shipman simulate --program FILE``)

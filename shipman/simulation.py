@@ -45,8 +45,28 @@ def simulation_summary(ship, run, ship_path=None, environment=None) -> dict:
                      + ("" if environment is None or not len(environment) else
                         "; this run has current, wind or waves, so the verdicts are indicative only")),
         "environment": environment_summary(environment),
+        "notices": simulation_notices(run),
     }
     return jsonable(summary)
+
+
+def simulation_notices(run) -> list[str]:
+    """One-line notices about a simulation: a programme cut short by --duration."""
+    m = run.manoeuvre
+    if m.program is not None and m.duration_s < m.program.end_s - 1e-9:
+        later = int((m.program.time > m.duration_s).sum())
+        return [f"--duration {m.duration_s:g} s ends the run before the programme's last row "
+                f"({m.program.end_s:g} s): {later} row(s) of {m.program.source} not run"]
+    return []
+
+
+def with_notices(markdown: str, summary: dict) -> str:
+    """``markdown`` (a summary.md) with a ``## Notices`` section for ``summary['notices']``."""
+    notes = summary.get("notices") or []
+    if not notes:
+        return markdown
+    return "\n".join([markdown.rstrip("\n"), "", "## Notices", ""]
+                     + [f"- {n[0].upper()}{n[1:]}." for n in notes] + [""])
 
 
 def simulate_to_run(ship_path, manoeuvre: Manoeuvre, out=None, argv=None, environment=None,
@@ -69,7 +89,8 @@ def simulate_to_run(ship_path, manoeuvre: Manoeuvre, out=None, argv=None, enviro
     model = get_model(ship.model)
     ts = timeseries_frame(run.result.member(0), dof=model.dof, environment=environment)
     from .report.summary_md import simulation_markdown
-    with RunDir(out, command="simulate", argv=argv, inputs=[ship_path],
+    inputs = [ship_path] + ([manoeuvre.program.source] if manoeuvre.program is not None else [])
+    with RunDir(out, command="simulate", argv=argv, inputs=inputs,
                 options=manoeuvre.to_dict()) as rd:
         rd.status = "complete" if summary["status"] == "ok" else summary["status"]
         summary["run_dir"] = str(rd.final_path)
@@ -82,8 +103,30 @@ def simulate_to_run(ship_path, manoeuvre: Manoeuvre, out=None, argv=None, enviro
             summary["trial_export"] = {"file": "trial.csv", "noise": noise or {}, "seed": seed,
                                        "sample_dt_s": sample_dt}
         rd.write_json("summary.json", summary)
-        rd.write_text("summary.md", simulation_markdown(summary))
+        rd.write_text("summary.md", with_notices(simulation_markdown(summary), summary))
     return summary, rd.final_path
+
+
+def replay_notices(trial, environment) -> list[str]:
+    """One-line notices about what a replay leaves out of the log: wind channels
+    logged but not replayed (the suggestion: ``--wind logged``)."""
+    from .environment.wind import wind_from_trial
+
+    logged = wind_from_trial(trial)
+    if logged is None:
+        return []
+    names = {e.name for e in (environment or ())}
+    if names & {"wind_series", "relative_wind", "member_wind"}:
+        return []
+    cols = ("wind_speed_mps, wind_from_deg" if logged.name == "wind_series"
+            else "wind_rel_speed_mps, wind_rel_deg")
+    if names & {"wind"}:
+        return [f"the log has wind channels ({cols}) but this replay uses the wind given by "
+                f"--wind, not the logged one; replay with --wind logged to use the log's wind"]
+    text = environment_summary(environment)["text"]
+    return [f"the log has wind channels ({cols}) but this replay is in "
+            + (text if not names else f"no wind ({text})")
+            + ": the logged wind is not applied; replay with --wind logged to apply it"]
 
 
 def replay_summary(ship, trial, rep, recognised, measured, simulated, ship_path=None,
@@ -110,6 +153,7 @@ def replay_summary(ship, trial, rep, recognised, measured, simulated, ship_path=
         "rmsd": rep.rmsd(0),
         "measures": {"measured": measured, "simulated": simulated},
         "environment": environment_summary(environment),
+        "notices": replay_notices(trial, environment),
     })
 
 
@@ -167,5 +211,5 @@ def replay_to_run(ship_path, trial_path, columns=None, out=None, argv=None, envi
         summary["run_dir"] = str(rd.final_path)
         rd.write_csv("fit.csv", rep.frame(0))
         rd.write_json("summary.json", summary)
-        rd.write_text("summary.md", replay_markdown(summary))
+        rd.write_text("summary.md", with_notices(replay_markdown(summary), summary))
     return summary, rd.final_path

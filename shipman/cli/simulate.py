@@ -9,7 +9,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from ..errors import EXIT_CHECK_FAILED, ShipmanError
+from ..errors import EXIT_CHECK_FAILED, InputError, ShipmanError
 from . import app, fail
 from .study import ConfigOpt, SchedulerOpt, WorkersOpt, require, run_from_cli, wants_study
 
@@ -17,16 +17,20 @@ from .study import ConfigOpt, SchedulerOpt, WorkersOpt, require, run_from_cli, w
 @app.command()
 def simulate(
     ship: Optional[Path] = typer.Argument(None, metavar="SHIP", help="Ship definition YAML."),
-    manoeuvre: str = typer.Option("turning", "--manoeuvre", "-m",
-                                  help="turning | initial_turning | zigzag | pullout | spiral | reverse_spiral | stopping"),
-    rudder: float = typer.Option(35.0, "--rudder", help="Rudder angle [deg]; positive = starboard (first side of a zigzag)."),
-    zigzag: Optional[float] = typer.Option(None, "--zigzag", help="Zigzag switching heading deviation [deg]."),
+    manoeuvre: Optional[str] = typer.Option(None, "--manoeuvre", "-m",
+                                            help="turning (default) | initial_turning | zigzag | pullout | spiral | "
+                                                 "reverse_spiral | stopping | straight (rudder held, e.g. a drift "
+                                                 "test in --current or --wind)"),
+    rudder: Optional[float] = typer.Option(None, "--rudder", help="Rudder angle [deg]; positive = starboard (first side of a zigzag); default 35, straight: 0."),
+    zigzag: Optional[float] = typer.Option(None, "--zigzag", help="Zigzag switching heading deviation [deg] (default: the --rudder angle, e.g. 20/20)."),
     rpm: Optional[float] = typer.Option(None, "--rpm", help="Approach propeller speed [rpm] (default: nominal)."),
     speed_kn: Optional[float] = typer.Option(None, "--speed-kn", help="Approach speed [kn] instead of --rpm."),
-    duration: Optional[float] = typer.Option(None, "--duration", help="Duration after execute [s]."),
+    duration: Optional[float] = typer.Option(None, "--duration", help="Duration after execute [s] (default per manoeuvre; --program: its last time_s)."),
     depth: Optional[float] = typer.Option(None, "--depth", help="Water depth [m] (default: deep)."),
     heading: float = typer.Option(0.0, "--heading", help="Initial heading [deg from north]."),
-    astern_rpm: Optional[float] = typer.Option(None, "--astern-rpm", help="Stopping: astern propeller speed [rpm], negative."),
+    astern_rpm: Optional[float] = typer.Option(None, "--astern-rpm", help="Stopping: astern propeller speed [rpm], negative (default: -0.8 x the approach rpm)."),
+    program: Optional[Path] = typer.Option(None, "--program", help="Run a rudder/rpm programme instead of a manoeuvre: CSV with columns time_s,rudder_deg[,rpm] (rpm absent: approach rpm held), or YAML rows {time_s, rudder_deg, rpm} or columns."),
+    program_mode: str = typer.Option("hold", "--program-mode", help="--program: hold (each row's value until the next row) or interpolate (linear between rows)."),
     hold: Optional[float] = typer.Option(None, "--hold", help="Pull-out release time / spiral step duration [s]."),
     dt: Optional[float] = typer.Option(None, "--dt", help="Integration step [s] (default from L/U)."),
     out: Optional[Path] = typer.Option(None, "--out", help="Run directory (must not exist or be empty)."),
@@ -47,13 +51,16 @@ def simulate(
     scheduler: Annotated[Optional[str], SchedulerOpt] = None,
     ctx: typer.Context = None,
 ):
-    """Simulate a standard manoeuvre and write a run directory."""
+    """Simulate a standard manoeuvre (or a rudder/rpm programme) and write a run directory."""
     if wants_study(config, None, workers, scheduler):
+        if program is not None:
+            fail(InputError("--program: not used with --config/--workers/--scheduler "
+                            "(give it to a single simulate run)"))
         return run_from_cli(ctx, "simulate")
     require(ctx, ship=ship)
-    from ..errors import InputError
     from ..manoeuvres import Manoeuvre
     from ..report.summary_md import replay_terminal, terminal_table
+    from ..io.programme import read_programme
     from ..simulation import replay_to_run, simulate_to_run
     from ..synthetic import parse_noise
 
@@ -65,6 +72,8 @@ def simulate(
         if env is not None and env.needs_trial and trial is None:
             raise InputError("--wind logged replays the wind of a trial log; give --trial")
         if trial is not None:
+            if program is not None:
+                raise InputError("--program runs a programme; it does not apply to --trial")
             if as_trial or noise:
                 raise InputError("--as-trial/--noise export a simulated manoeuvre; they do not apply to --trial")
             summary, path = replay_to_run(ship, trial, columns=columns, out=out, argv=argv,
@@ -74,14 +83,17 @@ def simulate(
                 raise InputError("--columns applies to --trial logs only")
             if sample_dt is not None and not sample_dt > 0:
                 raise InputError(f"--sample-dt: must be > 0 s, got {sample_dt}")
+            table = None if program is None else read_programme(program, mode=program_mode)
             m = Manoeuvre(kind=manoeuvre, rudder_deg=rudder, zigzag_deg=zigzag, rpm=rpm,
                           speed_kn=speed_kn, duration_s=duration, depth_m=depth, heading_deg=heading,
-                          astern_rpm=astern_rpm, hold_s=hold, dt_s=dt)
+                          astern_rpm=astern_rpm, hold_s=hold, dt_s=dt, program=table)
             summary, path = simulate_to_run(ship, m, out=out, argv=argv, as_trial=as_trial,
                                             noise=parse_noise(noise), seed=seed, sample_dt=sample_dt,
                                             environment=env)
     except ShipmanError as err:
         fail(err)
+    for note in summary.get("notices") or []:
+        typer.echo(f"shipman: note: {note}", err=True)
     if as_json:
         typer.echo(json.dumps(summary))
     else:

@@ -137,8 +137,7 @@ def test_malformed_yaml(tmp_path, text, needle):
 @pytest.mark.parametrize("args,needle", [
     (["--depth", "15"], "--depth"),
     (["--rudder", "40"], "--rudder"),
-    (["-m", "zigzag", "--rudder", "20"], "--zigzag"),
-    (["-m", "stopping"], "--astern-rpm"),
+    (["-m", "zigzag", "--zigzag", "95"], "--zigzag"),
     (["-m", "stopping", "--astern-rpm", "30"], "--astern-rpm"),
     (["-m", "loop"], "--manoeuvre"),
     (["--rpm", "-5"], "--rpm"),
