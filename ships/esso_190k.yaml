@@ -1,5 +1,5 @@
 # Esso 190,000 dwt tanker, Van Berlekom & Goddard (1972) model.
-# Coefficients: the MSS toolbox set (Fossen, tanker.m; REFERENCE §2).
+# Coefficients: the MSS toolbox set (Fossen, VESSELS/tanker.m, Lauvdal 1994, rev. 2005).
 # Rudder limits as in Tran et al. (2014) trials: 35 deg; rate 2.33 deg/s (MSS).
 name: Esso 190,000 dwt tanker
 model: vbg_tanker

@@ -1,5 +1,5 @@
 # Esso Osaka, 3.0 m free-running model of Osaka University (FRT-DS-ESSO data set,
-# REFERENCE §6; Wakita et al. 2022, doi:10.1007/s00773-021-00867-1; Miyauchi et al. 2022,
+# CC BY-NC-SA 4.0; Wakita et al. 2022, doi:10.1007/s00773-021-00867-1; Miyauchi et al. 2022,
 # doi:10.1007/s00773-022-00889-3).  Scale 1:108.3 of the VLCC Esso Osaka.
 # Particulars only: every MMG coefficient is estimated from them by the model
 # (shipman.physics.estimation; the loader marks them as estimated).
@@ -30,7 +30,7 @@ particulars:
   D_P_m: 0.084
   A_R_m2: 0.0106
   H_R_m: 0.1277             # sqrt(1.539 * 0.0106)
-windage:                    # REFERENCE §6: measured projected areas of the model
+windage:                    # measured projected areas of the model (FRT-DS-ESSO data set)
   ship_type: tanker
   AF_m2: 0.135
   AL_m2: 0.520

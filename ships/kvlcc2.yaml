@@ -1,5 +1,6 @@
 # KVLCC2 full scale (Lpp 320 m), MMG standard method (3 DOF): the 7.00 m model's
-# coefficient set (ships/kvlcc2_l7.yaml; Yasukawa & Yoshimura 2015, REFERENCE §3)
+# coefficient set (ships/kvlcc2_l7.yaml; Yasukawa & Yoshimura 2015, J. Mar. Sci. Technol.
+# 20:37-52, Tables 1-3)
 # Froude-scaled by lambda = 45.714 with no scale-effect correction (R'_0, w_P0 as measured on
 # the model): it reproduces the model's manoeuvres in ship lengths.  Full-scale particulars
 # of the 2015 paper: Lpp 320, B 58, d 20.8 m, displacement 312,600 m^3, x_G 11.2 m,

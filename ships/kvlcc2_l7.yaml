@@ -1,8 +1,8 @@
 # KVLCC2, 7.00 m model (scale 1:45.714), MMG standard method (3 DOF).
 # Coefficients: Yasukawa & Yoshimura (2015), J. Mar. Sci. Technol. 20:37-52, Tables 1-3
-# (REFERENCE §3).  Geometry disagreements between public sources are resolved in favour of
-# the 2015 paper: propeller diameter D_P = 0.216 m (not 0.204 m) and movable rudder area
-# A_R = 0.0539 m^2 (not 0.0654 m^2).
+# (doi:10.1007/s00773-014-0293-y).  Geometry disagreements between public sources are
+# resolved in favour of the 2015 paper: propeller diameter D_P = 0.216 m (not 0.204 m) and
+# movable rudder area A_R = 0.0539 m^2 (not 0.0654 m^2).
 # Self-propulsion: at 1.179 m/s (Fn 0.142, SIMMAN 2020 case 1.2) these coefficients give
 # n = 11.85 rps (du/dt = 0); some public test files use 17.95 rps, which is implausible.
 # That is the model's self-propulsion point: the 35-deg turn gives advance 3.08 L, tactical

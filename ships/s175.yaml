@@ -1,7 +1,7 @@
 # S-175 container ship, Son & Nomoto (1982) 4-DOF model (surge, sway, roll, yaw).
 # Coefficients and particulars exactly as in Fossen's MSS toolbox, VESSELS/container.m
 # (Lauvdal 1994; my' = 0.007049 per the 2001 revision; wake equation per the 2022 correction),
-# REFERENCE §3c.  Prime system of Son & Nomoto: mass 1/2 rho L^3, inertia 1/2 rho L^5,
+# after Son & Nomoto (1982).  Prime system of Son & Nomoto: mass 1/2 rho L^3, inertia 1/2 rho L^5,
 # force 1/2 rho L^2 U^2, moment 1/2 rho L^3 U^2, lengths by L.
 # container.m limits the rudder to 10 deg and 5 deg/s; real ships use 35 deg (kept here,
 # with the MSS rate).  The mass follows from the displacement (m' = 0.00792 as published).

@@ -24,7 +24,7 @@ advance and tactical diameter [L] at 90 / 180 deg of heading change.
 Prints Markdown tables (also written to DIR/summary.md) and writes PNG
 figures to DIR (default runs/turning_in_waves, git-ignored).
 
-Published numbers: the seed copy of Seo & Kim (2011) ends before its
+Published numbers: the copy of Seo & Kim (2011) ends before its
 turning-in-waves results, and Yasukawa (2006, J. JASNAOE 4) was not available
 here, so no published drift distances or directions are compared (see
 summary.md).
@@ -66,8 +66,9 @@ RUDDER_DEG = 35.0
 H_OVER_L = 1.0 / 50.0
 LAMBDAS = (0.7, 1.0, 1.2)
 FROMS = (0.0, 90.0, 180.0, 270.0)
-#: REFERENCE §3c head-sea C_AW peaks (VERES strip theory)
-REFERENCE_PEAKS = {0.0: 2.5, 0.124: 5.1, 0.186: 8.3, 0.248: 11.3}
+#: head-sea C_AW peaks of the S-175 from the ShipX (VERES) strip-theory data in Fossen's
+#: MSS toolbox (HYDRO/vessels_shipx/s175; T 9.5 m, C_B 0.570)
+STRIP_THEORY_PEAKS = {0.0: 2.5, 0.124: 5.1, 0.186: 8.3, 0.248: 11.3}
 
 
 def _wrap(a):
@@ -177,7 +178,7 @@ def head_sea_coefficients(ship, lam_L=None):
     lam_L = np.linspace(0.3, 2.0, 341) if lam_L is None else np.asarray(lam_L, float)
     w = np.sqrt(2.0 * np.pi * G / (lam_L * L))
     curves = {Fn: aw.added_resistance_coefficient(w, math.pi, Fn * math.sqrt(G * L), hull)
-              for Fn in REFERENCE_PEAKS}
+              for Fn in STRIP_THEORY_PEAKS}
     B = float(ship.particulars["B_m"])
     asym = []
     for ll in lam_L:
@@ -222,14 +223,14 @@ def turn_table(turns, L, compare=None):
 
 def coefficient_table(ship):
     lam_L, curves, asym, hull = head_sea_coefficients(ship)
-    lines = ["| Fn | C_AW peak (this model) | at lambda/L | REFERENCE §3c | difference | "
+    lines = ["| Fn | C_AW peak (this model) | at lambda/L | MSS ShipX (VERES) | difference | "
              "motion part at peak | asymptotic -C_XW at that lambda/L |", "|---|---|---|---|---|---|---|"]
     L = ship.L
     for Fn, c in curves.items():
         i = int(np.argmax(c))
         w = math.sqrt(2 * math.pi * G / (lam_L[i] * L))
         mpart = float(aw.motion_part(w, math.pi, Fn * math.sqrt(G * L), hull))
-        ref = REFERENCE_PEAKS[Fn]
+        ref = STRIP_THEORY_PEAKS[Fn]
         lines.append(f"| {Fn:g} | {c[i]:.2f} | {lam_L[i]:.2f} | {ref:.1f} | {100 * (c[i] / ref - 1):+.0f} % "
                      f"| {mpart:.2f} | {asym[i]:.2f} |")
     note = (f"S-175 of {SHIP.name}: L {hull.L:g} m, B {hull.B:g} m, T {hull.T:g} m, C_B {hull.CB:.3f}, "
@@ -341,14 +342,14 @@ def fig_added_resistance(ship):
     for (Fn, c), col in zip(curves.items(), ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728")):
         ax.plot(lam_L, c, color=col, label=f"Liu & Papanikolaou, Fn {Fn:g}")
         i = int(np.argmax(c))
-        ref = REFERENCE_PEAKS[Fn]
+        ref = STRIP_THEORY_PEAKS[Fn]
         ax.plot([0.6, 1.1], [ref, ref], color=col, ls=":", lw=2)
         ax.errorbar([lam_L[i]], [ref], yerr=[[0.3 * ref], [0.3 * ref]], color=col, fmt="s", ms=4,
                     capsize=3)
     ax.plot(lam_L, asym, color="black", ls="--", label="short-wave asymptotic −C_XW (any Fn)")
     ax.set_xlabel("λ / L")
     ax.set_ylabel("C_AW = R_AW / (ρ g ζ² B²/L)")
-    ax.set_title("S-175 head seas: added resistance; squares ±30 %: REFERENCE §3c peaks "
+    ax.set_title("S-175 head seas: added resistance; squares ±30 %: MSS ShipX (VERES) strip-theory peaks "
                  "(dotted over λ/L 0.6–1.1)", fontsize=9)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
@@ -416,12 +417,12 @@ def main(argv=None):
         md.append(turn_table([calm] + results[lam], L, old or None))
         md.append("")
     md += ["## Comparison with published data", "",
-           "None was available to me: the seed copy of Seo & Kim (2011) ends in §3.3, before its "
+           "None was available: the copy of Seo & Kim (2011) at hand ends in §3.3, before its "
            "turning-in-waves figures, and Yasukawa (2006), 'Simulations of ship maneuvering in waves "
            "(1st report: turning motion)', J. JASNAOE 4, and its free-running test data could not be "
            "found in the sources searched.  What can be compared: Seo & Kim's Table 1 S-175 (T 9.5 m, "
            "C_B 0.572) differs from the Son & Nomoto condition simulated here (T 8.5 m, trim 1 m, "
-           "C_B 0.562); REFERENCE §3c strip-theory C_AW peaks are compared above.", ""]
+           "C_B 0.562); the ShipX (VERES) strip-theory C_AW peaks of the S-175 (MSS toolbox, HYDRO/vessels_shipx/s175) are compared above.", ""]
     text = "\n".join(md)
     print(text)
     (out / "summary.md").write_text(text + "\n", encoding="utf-8")

@@ -19,7 +19,8 @@ def _tanker_setup(tanker, rpm=57.0):
 
 
 def test_mss_reference_trajectory(tanker):
-    """REFERENCE §2: MSS tanker.m, RK4, dt 0.1 s, h = 1e6 m, state at 600 s."""
+    """Fossen's MSS toolbox ``tanker.m`` (Van Berlekom & Goddard 1972; Lauvdal 1994, rev. 2005)
+    run in GNU Octave: classic RK4, dt 0.1 s, h = 1e6 m, state at 600 s."""
     model = get_model("vbg_tanker")
     P = model.parameters(tanker)
     P["depth"] = 1e6

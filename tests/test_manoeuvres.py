@@ -30,7 +30,8 @@ def test_mirror_images_without_the_propeller_asymmetry(tanker, kind, kw):
 
 def test_propeller_asymmetry_makes_port_and_starboard_differ(tanker):
     a, b = _pair(tanker, "turning", False, rudder=35, rpm=57, duration_s=1500)
-    # REFERENCE / issue: starboard advance about 970 m, port about 954 m
+    # measured with this implementation (MSS tanker.m coefficients, ships/esso_190k.yaml):
+    # starboard advance about 970 m, port about 954 m
     assert a.measures["side"] == "starboard" and b.measures["side"] == "port"
     assert a.measures["advance_m"] == pytest.approx(970, abs=5)
     assert b.measures["advance_m"] == pytest.approx(954, abs=5)

@@ -4,7 +4,7 @@ Truth: the Esso 190,000 dwt tanker (ships/esso_190k.yaml) with the paper's
 identified values (Table 5, last column) for its sensitive coefficients; the
 identification starts from the reference (MSS) values.  Two trials, logged at
 1 Hz with GPS noise 1 m per axis, gyro 0.1 deg, rudder indicator 0.1 deg and
-rpm 0.2 rpm (REFERENCE §7), log speed 0.02 m/s and rate gyro 0.005 deg/s, in 60 m of water (declared in each sidecar, so the
+rpm 0.2 rpm (1-sigma, the ``--noise`` channels of docs/trial-logs.md), log speed 0.02 m/s and rate gyro 0.005 deg/s, in 60 m of water (declared in each sidecar, so the
 shallow-water coefficients of Table 5 matter):
 
 - ``turning.csv``: 35 deg port turn (rudder -35 deg) at 57 rpm, 1500 s;

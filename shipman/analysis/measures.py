@@ -9,8 +9,8 @@ order 0.1°): crossings are interpolated linearly between samples, the *first*
 crossing counts, track lengths are made robust to position noise, and
 extremes are refined by a local quadratic fit.
 
-Conventions (REFERENCE §1)
---------------------------
+Conventions (docs/index.md)
+---------------------------
 - Earth frame NED: ``x`` north, ``y`` east [m]. Heading ``psi`` [rad] clockwise
   from north; it may arrive wrapped to ±π and is unwrapped here with
   :func:`numpy.unwrap` (so consecutive samples must differ by less than π).
@@ -44,6 +44,8 @@ References
 .. [4] Dieudonné, J. (1953). *Collected French papers on the stability of route
    of ships*. Bech, M. I. (1968). The reversed spiral test as applied to large
    ships. Shipping World and Shipbuilder.
+.. [5] Mikelis, N. E. and Taylor, K. V. (c. 1984). *Towards a design tool for ship
+   manoeuvreability*. Lloyd's Register (Esso Osaka trials of Crane 1979).
 """
 
 from __future__ import annotations
@@ -372,7 +374,8 @@ def turning_measures(t, x, y, psi, u=None, v=None, r=None, t_execute=0.0, *,
     point, at 90° and 180° of heading change from the heading at execute.
     Positions and times at a crossing are linearly interpolated between the two
     samples that bracket the first crossing. A current displaces the whole
-    circle (REFERENCE: the Esso Osaka trial circles drifted); nothing here
+    circle (the Esso Osaka trial circles drifted in a spiral: Mikelis & Taylor [5]_,
+    Figs. 7 and 9); nothing here
     corrects for it.
 
     Examples

@@ -12,7 +12,9 @@ What the engine sees (:func:`shipman.engine.simulate`)
 ------------------------------------------------------
 ``current_velocity(t, B)``
     ``(vx_north, vy_east)`` [m/s] of the current, scalars or ``(B,)`` arrays;
-    the kinematics add it: ``dx/dt = u cos psi - v sin psi + vx`` (REFERENCE §4).
+    the kinematics add it: ``dx/dt = u cos psi - v sin psi + vx`` (Fossen 2021,
+    Handbook of Marine Craft Hydrodynamics and Motion Control, 2nd ed., Wiley,
+    sec. 10.3: relative velocity ``nu_r = nu - nu_c`` for an irrotational current).
     The state's ``u, v`` are velocities *through the water*.
 ``current_varies`` and ``current_acceleration(t, B)``
     For an unsteady (uniform) current the water-relative velocity gains
@@ -35,7 +37,7 @@ batch member that way); :meth:`Environment.parameters` lists them.
 Ship geometry (windage areas, waterline, L, B, T) is bound once, at
 construction: ``Environment.for_ship(ship, effects)`` or ``env.bind(ship)``.
 
-Conventions (REFERENCE §1): current *set* = direction it flows towards; wind
+Conventions (docs/index.md): current *set* = direction it flows towards; wind
 and waves: direction they come *from*; all clockwise from north in degrees at
 the interfaces, SI inside.
 """

@@ -1,6 +1,6 @@
 """Current: uniform in space, constant or varying in time.
 
-Model (Fossen 2011, §10.3): the current is irrotational and
+Model (Fossen 2021, §10.3): the current is irrotational and
 uniform, with earth-frame velocity ``Vc = (vx, vy) = V (cos set, sin set)``
 [m/s] (x north, y east; *set* = the direction it flows towards, clockwise from
 north).  The hydrodynamics see only the velocity through the water

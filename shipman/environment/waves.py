@@ -15,7 +15,9 @@ relative to the bow, clockwise (towards starboard) positive:
 
 (a) Coefficient tables (ship file ``waves.drift_coefficients``)
     ``X_W = rho g zeta_a^2 (B^2/L) C_XW``, ``Y_W = rho g zeta_a^2 (B^2/L) C_YW``,
-    ``N_W = rho g zeta_a^2 B^2 C_NW`` (REFERENCE §4), with ``C(lambda/L, chi)``
+    ``N_W = rho g zeta_a^2 B^2 C_NW`` (forces made nondimensional like the
+    added-resistance coefficient R_AW / (rho g zeta_a^2 B^2/L) of Liu &
+    Papanikolaou 2020, the moment with one more L), with ``C(lambda/L, chi)``
     bilinearly interpolated (:func:`bilinear`); outside the table's lambda/L range
     the end values hold.  Body frame: X forward, Y starboard, N bow to
     starboard.  A table given for chi in [0, 180] is extended to the other side
@@ -28,7 +30,8 @@ relative to the bow, clockwise (towards starboard) positive:
     the sway force and yaw moment are those of the short-wave asymptotic
     formula (c).  Why the split: the asymptotic formula has no motion-induced
     part, which dominates the surge drift near lambda/L ~ 1 (the S-175 head-sea
-    C_XW is -0.1 by (c) where strip theory, REFERENCE §3c, gives -5 to -11 at
+    C_XW is -0.1 by (c) where strip theory -- the ShipX (VERES) S-175 results in
+    Fossen's MSS toolbox, HYDRO/vessels_shipx/s175 -- gives -5 to -11 at
     Fn 0.12-0.25 and this formula -5.4 to -10.2);
     the lateral drift in beam and oblique seas is reflection-dominated (the
     ship barely moves laterally in short and moderate waves), so (c) is kept
@@ -42,7 +45,7 @@ relative to the bow, clockwise (towards starboard) positive:
     breadth).  Speed: the surge velocity through the water ``u`` of each
     batch member (negative treated as zero).
 
-(c) Short-wave asymptotic formula (Faltinsen et al. 1980; REFERENCE §4)
+(c) Short-wave asymptotic formula (Faltinsen et al. 1980; Sakamoto & Baba 1986)
     The incident wave is totally reflected by the waterline facing it::
 
         F = 1/2 rho g zeta_a^2 alpha(k T) ∮_illuminated sin^2(theta + beta) (-n) dl
@@ -96,6 +99,10 @@ semi-empirical formula. Ocean Eng. 206, 107357. doi:10.1016/j.oceaneng.2020.1073
 Faltinsen, O. M., Minsaas, K. J., Liapis, N. and Skjørdal, S. O. (1980).
 Prediction of resistance and propulsion of a ship in a seaway. Proc. 13th
 Symp. Naval Hydrodynamics, Tokyo, 505-529.
+Sakamoto, T. and Baba, E. (1986). Minimization of resistance of slowly moving
+full hull forms in short waves. Proc. 16th Symp. Naval Hydrodynamics, Berkeley.
+Fossen, T. I. MSS toolbox, HYDRO/vessels_shipx/s175: ShipX (VERES) strip-theory
+data of the S-175 (T 9.5 m, C_B 0.570).
 Seo, M.-G. and Kim, Y. (2011). Numerical analysis on ship maneuvering coupled
 with ship motion in waves. Ocean Eng. 38, 1934-1945. doi:10.1016/j.oceaneng.2011.09.023
 Hasselmann, K. et al. (1973). Measurements of wind-wave growth and swell decay
@@ -148,7 +155,8 @@ def encounter_angle(psi, from_rad):
 
 
 def finite_draught_factor(k, T):
-    """``alpha = 1 - exp(-2 k T)`` (REFERENCE §4)."""
+    """``alpha = 1 - exp(-2 k T)``, the finite-draught factor of the short-wave asymptotic
+    formula (Faltinsen et al. 1980; Sakamoto & Baba 1986)."""
     return 1.0 - np.exp(-2.0 * np.asarray(k, dtype=float) * T)
 
 

@@ -1,11 +1,11 @@
 """Exact WGS84 conversions: geodetic <-> ECEF <-> local tangent plane (NED).
 
 Trial logs give GNSS fixes as latitude/longitude; the rest of shipman works in a
-local north-east-down frame (REFERENCE §1: x north, y east, z down).  These
-functions do the conversion exactly (no flat-earth or spherical shortcut), so the
-only approximation left is the tangent plane itself: a point 10 km away on the
-ellipsoid lies about 7.8 m *below* the plane (``d`` > 0), while its ``n`` and
-``e`` are the exact projections onto the plane.
+local north-east-down frame (x north, y east, z down; docs/index.md and
+docs/trial-logs.md).  These functions do the conversion exactly (no flat-earth
+or spherical shortcut), so the only approximation left is the tangent plane
+itself: a point 10 km away on the ellipsoid lies about 7.8 m *below* the plane
+(``d`` > 0), while its ``n`` and ``e`` are the exact projections onto the plane.
 
 All functions are pure, broadcast over numpy arrays and take angles in degrees
 (latitude ``lat_deg``, longitude ``lon_deg``) and heights above the ellipsoid in

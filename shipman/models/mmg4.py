@@ -3,7 +3,7 @@
 The modular 4-DOF equations of Seo & Kim (2011, eq. 14),
 ``I_xx dp/dt = K_H + K_R (+ K_W)``, with the hull, propeller and rudder
 models of Son & Nomoto (1982) for the S-175 container ship, as implemented in
-Fossen's MSS toolbox (``container.m``; REFERENCE §3c).  Dimensional form,
+Fossen's MSS toolbox (``VESSELS/container.m``).  Dimensional form,
 origin at midship (x_G from midship; x_G = 0 for the S-175, where the
 equations reduce to those of ``container.m``)::
 

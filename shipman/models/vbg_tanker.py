@@ -2,7 +2,7 @@
 
 Three degrees of freedom (surge, sway, yaw) with shallow-water terms through
 the parameter z = T / (h - T).  Equations and coefficients as implemented in
-Fossen's MSS toolbox (``tanker.m``, Lauvdal 1994, rev. 2005); see REFERENCE §2.
+Fossen's MSS toolbox (``tanker.m``, Lauvdal 1994, rev. 2005; Fossen 2011).
 
 In the published model a positive rudder angle turns the ship to **port**.
 shipman's interface convention is the opposite (positive = starboard), so the
@@ -47,7 +47,8 @@ _C = {
     "Nurz": "", "Nvrz": "", "Nuvz": "", "Nccbbdz": "", "Nrdotz": "",
 }
 
-#: The MSS coefficient set (REFERENCE §2).
+#: The coefficient set of ``tanker.m`` in Fossen's MSS toolbox (after Van Berlekom &
+#: Goddard 1972).
 MSS_COEFFICIENTS = {
     "t": 0.22, "cun": 0.605, "cnn": 38.2, "Tuu": -0.00695, "Tun": -0.00063, "Tnn": 0.0000354,
     "m11": 1.050, "m22": 2.020, "m33": 0.1232, "d11": 2.020, "d22": -0.752, "d33": -0.231,

@@ -82,7 +82,9 @@ places (the exponent ``(C_B/0.65)^0.17`` vs ``0.85``, ``L/B`` vs ``L C_B/B``
 in d1 above wbar = 1, the zero-speed following-sea value); the choices here
 follow the one that a third public code is validated against, and make the
 following-sea rule continuous in U.  The S-175 head-sea peaks are within 10 %
-of REFERENCE §3c at Fn 0.124-0.248 (tests/physics/test_added_resistance.py).
+of the ShipX (VERES) strip-theory peaks of the S-175 in Fossen's MSS toolbox
+(HYDRO/vessels_shipx/s175; C_AW 5.1, 8.3, 11.3) at Fn 0.124-0.248
+(tests/physics/test_added_resistance.py).
 
 References
 ----------

@@ -20,7 +20,8 @@ Archit. Japan 168, 141-148.
 Yoshimura, Y., Masumoto, Y. (2012). Hydrodynamic database and manoeuvring
 prediction method with medium high-speed merchant ships and fishing vessels.
 Proc. MARSIM 2012, Singapore.
-Zhou, D. (1983) (added masses; formulas as in REFERENCE §3b; the yaw radius
+Zhou, D. (1983) (added masses; the formulas are written out in
+:func:`added_masses`; the yaw radius
 of gyration is (L/100)(...), i.e. proportional to L).
 Holtrop, J., Mennen, G. G. J. (1982). An approximate power prediction method.
 Int. Shipbuild. Progr. 29, 166-170 (form factor).
@@ -107,7 +108,7 @@ def hull_derivatives(L, B, d, CB, mx=0.0, my=0.0):
 
 
 def added_masses(L, B, d, CB, mass, rho):
-    """Added masses of Zhou (REFERENCE §3b), nondimensional (m'_x, m'_y, J'_z).
+    """Added masses of Zhou (1983), nondimensional (m'_x, m'_y, J'_z).
 
     ::
 

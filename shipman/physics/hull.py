@@ -1,6 +1,6 @@
 """Hull forces of MMG-type manoeuvring models, evaluated in dimensional form.
 
-Sign conventions (REFERENCE §1): body x forward, y to starboard, z down; u, v
+Sign conventions (docs/index.md): body x forward, y to starboard, z down; u, v
 at midship [m/s], r [rad/s] positive bow to starboard, roll p [rad/s] and
 heel phi [rad] positive starboard side down.  Forces X, Y [N], moments K, N
 [N m] about the body axes through midship.

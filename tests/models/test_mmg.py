@@ -1,6 +1,7 @@
 """MMG standard method (3 DOF): KVLCC2 against published results, conventions, low speed.
 
-Published KVLCC2 L7 35-degree turning (REFERENCE §3): Yasukawa & Yoshimura (2015) MMG
+Published KVLCC2 L7 35-degree turning (Yasukawa & Yoshimura 2015, J. Mar. Sci. Technol.
+20:37-52, Table 4; side not stated): MMG
 simulation advance 3.31 L, tactical diameter 3.36 L; free-running test 3.25 L / 3.34 L;
 an independent re-simulation of the same coefficient set at 1.179 m/s and 11.85 rps:
 3.08/3.09 L and 3.12/3.10 L (starboard/port), about 7 % below the paper's values (which
@@ -90,10 +91,10 @@ def test_turning_matches_resimulation_and_paper(kvlcc2_turns):
 def test_zigzag_overshoots(kvlcc2, model):
     """10/10 and 20/20 zigzags, both sides first.
 
-    Not in REFERENCE; approximate ranges for the KVLCC2 model (SIMMAN free-running tests
-    and MMG simulations, quoted from memory, hence wide): 10/10 first overshoot 4-9 deg,
-    second 8-22 deg; 20/20 first 9-16 deg.  The starboard/port difference comes from
-    gamma_R (0.640 / 0.395)."""
+    No published values are cited here; approximate ranges for the KVLCC2 model (SIMMAN
+    free-running tests and MMG simulations, quoted from memory, hence wide): 10/10 first
+    overshoot 4-9 deg, second 8-22 deg; 20/20 first 9-16 deg.  The starboard/port
+    difference comes from gamma_R (0.640 / 0.395)."""
     P = model.parameters(kvlcc2)
     a = np.radians([10.0, 10.0, 20.0, 20.0])
     res = simulate(model, P, _x0(4), Zigzag(a, a, N0, first_side=np.array([1, -1, 1, -1])),

@@ -13,7 +13,8 @@ these differences from :class:`shipman.models.mmg.MMG` (read from its source):
    differs dimensionally, shipman writes u_R without J.  Resistance -R'_0 U^2 for any u
    (shipman: sign of u).  No regularisation at U = 0 (it returns 0 there).
 4. Inputs: delta(t) and n(t) through a natural cubic spline; solve_ivp RK45.  With the
-   default rtol = 1e-3 and max_step = 0.05 s (REFERENCE §7) its own integration error is
+   default rtol = 1e-3 and max_step = 0.05 s (without a max_step it steps over a rudder
+   input that starts after t = 0 and the ship runs straight) its own integration error is
    0.47 % L over an 80-s turn, so the tolerances are tightened (rtol 1e-9).
 
 Measured (KVLCC2 L7, 11.85 rps, 1.179 m/s, max position difference over the run):

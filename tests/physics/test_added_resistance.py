@@ -1,5 +1,6 @@
 """Added resistance in waves (Liu & Papanikolaou 2020): the S-175 head-sea peaks
-against REFERENCE §3c, the published identities, calm water, mirror symmetry."""
+against the ShipX (VERES) strip-theory data of Fossen's MSS toolbox
+(HYDRO/vessels_shipx/s175), the published identities, calm water, mirror symmetry."""
 
 import math
 
@@ -13,7 +14,8 @@ from shipman.physics import added_resistance as aw
 from conftest import SHIPS
 
 G = aw.G
-#: REFERENCE §3c: head-sea C_AW peaks of the S-175 (VERES strip theory) at these Froude numbers
+#: head-sea C_AW peaks of the S-175 at these Froude numbers: ShipX (VERES) strip theory,
+#: MSS toolbox HYDRO/vessels_shipx/s175 (T 9.5 m, C_B 0.570)
 S175_PEAKS = {0.0: 2.5, 0.124: 5.1, 0.186: 8.3, 0.248: 11.3}
 
 
@@ -43,11 +45,11 @@ def test_s175_head_sea_peak_within_30_percent_of_reference(hull, Fn):
     peak, where = head_sea_peak(hull, Fn)
     ref = S175_PEAKS[Fn]
     assert abs(peak / ref - 1.0) < 0.30, (Fn, peak, ref)
-    assert 0.6 <= where <= 1.25                        # REFERENCE: peaks near lambda/L 0.6-1.1
+    assert 0.6 <= where <= 1.25                        # strip theory: peaks near lambda/L 0.6-1.1
 
 
 @pytest.mark.xfail(strict=True, reason="Liu & Papanikolaou give C_AW 1.39 at Fn 0 for the S-175 "
-                   "(a2 = 0.0072 at zero speed), 44 % below the strip-theory 2.5 of REFERENCE §3c")
+                   "(a2 = 0.0072 at zero speed), 44 % below the strip-theory 2.5 of the MSS ShipX (VERES) data")
 def test_s175_zero_speed_peak_within_30_percent_of_reference(hull):
     peak, _ = head_sea_peak(hull, 0.0)
     assert abs(peak / S175_PEAKS[0.0] - 1.0) < 0.30

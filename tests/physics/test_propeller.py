@@ -27,7 +27,7 @@ def test_thrust_continuous_through_zero_rpm_and_zero_inflow():
 
 
 def test_mmg2015_wake_is_wP0_straight_ahead():
-    # the formula in REFERENCE §3: (1-wP)/(1-wP0) = 1 + (1 - exp(-C1|bP|))(C2 - 1)
+    # Yasukawa & Yoshimura (2015), eq. 16: (1-wP)/(1-wP0) = 1 + (1 - exp(-C1|bP|))(C2 - 1)
     assert propeller.wake_mmg2015(np.array([0.0]), 0.40, 2.0, 1.6, 1.1) == pytest.approx(0.40)
     b = np.array([0.3, -0.3])
     w = propeller.wake_mmg2015(b, 0.40, 2.0, 1.6, 1.1)
