@@ -175,7 +175,7 @@ def fit_summary(res, initial: dict | None = None) -> dict:
         "noise_sigma": {td.name: {"position_m": td.sigma.get("position"),
                                   "heading_deg": math.degrees(td.sigma["heading"]),
                                   "speed_mps": td.sigma.get("speed")} for td in p.data},
-        "history": res.history, "warnings": res.warnings,
+        "history": res.history, "warnings": res.warnings, "at_bound": list(res.at_bound),
     }
 
 

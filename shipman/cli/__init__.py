@@ -1,12 +1,20 @@
 """The ``shipman`` command line: thin adapters over the library.
 
 Exit codes: 0 done; 1 done but a requested check failed (or a simulation
-diverged); 2 bad input (one line on stderr; ``--debug`` shows the traceback).
+diverged); 2 bad input (one line on stderr; ``--debug`` shows the traceback);
+130 interrupted (Ctrl-C, or SIGTERM/SIGHUP while a run directory is written):
+one line on stderr, ``shipman: interrupted; nothing written`` (``--debug`` adds
+the traceback).  It is true because results are written atomically: a run
+directory is built in a hidden temporary sibling that an interruption removes
+(:class:`shipman.io.rundir.RunDir`), a new ship file is removed again
+(:func:`shipman.io.ship.write_new_ship`), and a study keeps only its hidden
+work area, for resuming (:mod:`shipman.study.runner`).
 """
 
 from __future__ import annotations
 
 import sys
+import traceback
 
 import typer
 
@@ -50,14 +58,51 @@ from . import report as _report  # noqa: E402,F401
 from . import scale as _scale  # noqa: E402,F401
 
 
+#: exit code of an interrupted command (128 + SIGINT, as a shell reports it)
+EXIT_INTERRUPTED = 130
+INTERRUPTED = "shipman: interrupted; nothing written"
+
+
+def _interruption(exc: BaseException | None) -> KeyboardInterrupt | None:
+    """The KeyboardInterrupt behind ``exc``, if it is one or ends one (typer turns
+    one inside a command into ``Exit(130)``; click into ``Abort``)."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return exc
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return None
+
+
+def _interrupted(exc: KeyboardInterrupt) -> None:
+    """One line on stderr (the traceback first with ``--debug``) and exit 130."""
+    try:
+        if _state["debug"]:
+            traceback.print_exception(type(exc), exc, exc.__traceback__, file=sys.stderr)
+        sys.stderr.write(INTERRUPTED + "\n")
+        sys.stderr.flush()
+    except (KeyboardInterrupt, OSError):    # a second Ctrl-C, or stderr gone
+        pass
+    sys.exit(EXIT_INTERRUPTED)
+
+
 def main(argv=None) -> None:
     args = sys.argv[1:] if argv is None else argv
     if "--debug" in args:
         _state["debug"] = True
     try:
-        app(args=args, prog_name="shipman", standalone_mode=True)
-    except (ShipmanError, InputError) as err:   # raised outside a command body
-        if _state["debug"]:
+        try:
+            app(args=args, prog_name="shipman", standalone_mode=True)
+        except (ShipmanError, InputError) as err:   # raised outside a command body
+            if _state["debug"]:
+                raise
+            typer.echo(f"shipman: error: {err}", err=True)
+            sys.exit(getattr(err, "exit_code", EXIT_BAD_INPUT))
+    except KeyboardInterrupt as exc:                # outside typer's own handling
+        _interrupted(exc)
+    except SystemExit as exc:
+        ki = _interruption(exc.__context__)
+        if ki is None or exc.code in (0, None):     # not an interruption, or one handled
             raise
-        typer.echo(f"shipman: error: {err}", err=True)
-        sys.exit(getattr(err, "exit_code", EXIT_BAD_INPUT))
+        _interrupted(ki)

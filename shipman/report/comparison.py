@@ -16,7 +16,7 @@ import numpy as np
 from . import figures as F
 from .load import Run
 from .sections.common import Section, g, slug
-from .summary_md import md_table
+from .summary_md import at_bound_names, bound_value, fmt_at_bound, md_table
 
 SIGMA_LIMIT = 2.0       # a move beyond SIGMA_LIMIT * sqrt(s1^2 + s2^2) is flagged
 
@@ -46,13 +46,28 @@ def possible_reasons(coefficient: str) -> list[str]:
 
 
 def identify_table(run: Run) -> dict:
-    """name -> (value, std) of the identified coefficients of one run."""
+    """name -> (value, std) of the identified coefficients of one run; a coefficient
+    the fit held at its bound has the bound's value and no standard error (NaN: not
+    flagged, no error bar)."""
     coefs = ((run.summary.get("fit") or {}).get("coefficients")) or {}
+    bound = set(at_bound_names(run.summary))
     out = {}
     for n, c in coefs.items():
+        if n in bound:
+            out[n] = (bound_value(c), math.nan)
+            continue
         v, s = c.get("identified"), c.get("std")
         out[n] = (float(v) if v is not None else math.nan, float(s) if s is not None else math.nan)
     return out
+
+
+def _cell(run: Run, table: dict, n: str, bound: set) -> str:
+    """One run's cell of the comparison table."""
+    if n in bound:
+        return fmt_at_bound(((run.summary.get("fit") or {}).get("coefficients") or {})[n])
+    if not math.isfinite(table.get(n, (math.nan,))[0]):
+        return "—"
+    return f"{g(table[n][0])} ± {g(table[n][1], 2)}"
 
 
 def noise_level(run: Run) -> dict:
@@ -161,8 +176,8 @@ def comparison_section(runs: list[Run], index: int) -> Section | None:
                                                  for lab, r in zip(labels, ids)) + ".", "")
     tables = [identify_table(r) for r in ids]
     names = list(dict.fromkeys(n for t in tables for n in t))
-    rows = [(n, *["—" if not math.isfinite(t.get(n, (math.nan,))[0]) else
-                  f"{g(t[n][0])} ± {g(t[n][1], 2)}" for t in tables]) for n in names]
+    bounds = [set(at_bound_names(r.summary)) for r in ids]
+    rows = [(n, *[_cell(r, t, n, b) for r, t, b in zip(ids, tables, bounds)]) for n in names]
     sec.add("### Identified coefficients (± 1 standard error)", "", md_table(("coefficient", *labels), rows), "")
     flags = compare_identify(ids)
     for fl in flags:

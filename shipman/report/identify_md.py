@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from .summary_md import fmt_cell, fmt_number as _g, md_table
+from .summary_md import AT_BOUND, AT_BOUND_NOTE, at_bound_names, bound_value, fmt_at_bound, fmt_cell, \
+    fmt_number as _g, md_table
 
 
 def sensitivity_markdown(summary: dict, table) -> str:
@@ -92,16 +93,22 @@ def identify_markdown(summary: dict, timing: dict | None = None) -> str:
                      fmt_cell(a.get("heading_deg")), fmt_cell(b.get("heading_deg"))))
     parts += ["## Per trial", "", md_table(("trial", "position initial", "position final",
                                              "heading initial", "heading final"), rows), ""]
+    bound = set(at_bound_names(summary))
     rows = []
     for n, c in f["coefficients"].items():
+        if n in bound:      # held at its bound: not identified, no standard error
+            rows.append((n, _g(c["initial"]), fmt_at_bound(c), "—", "—"))
+            continue
         rows.append((n, _g(c["initial"]), _g(c["identified"]), _g(c["std"], 2),
                      _g(100 * c["std"] / abs(c["identified"]), 2) if c["identified"] else "—"))
     parts += ["## Coefficients (± 1 standard error)", "",
               md_table(("coefficient", "initial", "identified", "std", "std [%]"), rows), ""]
+    if bound:
+        parts += [AT_BOUND_NOTE, ""]
     if summary.get("per_trial_fits"):
         names = list(f["coefficients"])
         header = ("coefficient", "joint") + tuple(p["trial"] for p in summary["per_trial_fits"])
-        rows = [(n, _g(f["coefficients"][n]["identified"]))
+        rows = [(n, fmt_at_bound(f["coefficients"][n]) if n in bound else _g(f["coefficients"][n]["identified"]))
                 + tuple(_g(p["coefficients"][n]) for p in summary["per_trial_fits"]) for n in names]
         parts += ["## Joint fit vs fits to each trial alone", "", md_table(header, rows), ""]
     if f.get("warnings"):
@@ -118,7 +125,11 @@ def identify_terminal(summary: dict, timing: dict | None = None) -> str:
              f"  position RMSD  {fmt_cell(ri.get('position_m')):>9} -> {fmt_cell(rf.get('position_m')):>9} m",
              f"  heading RMSD   {fmt_cell(ri.get('heading_deg')):>9} -> {fmt_cell(rf.get('heading_deg')):>9} deg"]
     w = max(len(n) for n in f["coefficients"]) if f["coefficients"] else 5
+    bound = set(at_bound_names(summary))
     for n, c in f["coefficients"].items():
+        if n in bound:      # held at its bound: not identified, no standard error
+            lines.append(f"  {n:<{w}} {c['initial']:>11.5g} -> {bound_value(c) + 0.0:>11.5g} ({AT_BOUND})")
+            continue
         lines.append(f"  {n:<{w}} {c['initial']:>11.5g} -> {c['identified']:>11.5g} ± {c['std']:.2g}")
     d = summary.get("diagnosis")
     if d is not None:

@@ -3,15 +3,26 @@
 Also the text building blocks the other renderings (:mod:`.identify_md`,
 :mod:`.report`) share: :func:`fmt_number` (a number to ``nd`` significant
 digits or decimals, ``—`` for a missing one), :func:`fmt_cell` (a table cell:
-floats to ``nd`` decimals, anything else as it is), :func:`md_table` and
-:func:`label_unit`.
+floats to ``nd`` decimals, anything else as it is), :func:`fmt_measure` (a
+measure's value: counts as whole numbers), :func:`md_table`, :func:`label_unit`,
+and the coefficients a fit left at their bound (:func:`at_bound_names`,
+:func:`fmt_at_bound`).
 """
 
 from __future__ import annotations
 
 import math
+import re
 
 DASH = "—"
+#: what an at-bound coefficient's cell says after its value
+AT_BOUND = "at bound"
+#: the note under a coefficient table holding an at-bound coefficient
+AT_BOUND_NOTE = ("*at bound*: the data push the coefficient past zero (its sign would flip); the "
+                 "fit holds it at that bound: it is not identified and has no standard error.")
+#: how the fit's warnings and the diagnosis flags name an at-bound coefficient
+#: (shipman.analysis.least_squares.finish, shipman.analysis.diagnosis._flags)
+_AT_BOUND_TEXT = re.compile(r"^(?P<name>[^\s:]+): (?:stopped )?at its bound\b")
 
 
 def fmt_number(v, nd: int = 4, spec: str = "g") -> str:
@@ -39,14 +50,36 @@ def fmt_cell(v, nd=2):
     return str(v)
 
 
+#: a heading change in a measure's key (``time_to_90_s``): labelled with a degree sign
+_HEADING_LEVEL = re.compile(r"\bto (\d+)$")
+
+
 def label_unit(key: str) -> tuple[str, str]:
-    """``'tactical_diameter_m'`` -> ``('tactical diameter', 'm')`` (unit from the suffix)."""
+    """``'tactical_diameter_m'`` -> ``('tactical diameter', 'm')`` (unit from the suffix);
+    ``'time_to_90_s'`` -> ``('time to 90°', 's')``."""
     units = {"_m": "m", "_s": "s", "_deg": "deg", "_degps": "deg/s", "_mps": "m/s", "_pct": "%",
              "_L": "L", "_kn": "kn"}
     for suffix, unit in units.items():
         if key.endswith(suffix):
-            return key[: -len(suffix)].replace("_", " "), unit
+            name = key[: -len(suffix)].replace("_", " ")
+            if unit == "s" and name.startswith("time to "):
+                name = _HEADING_LEVEL.sub(r"to \1°", name)
+            return name, unit
     return key.replace("_", " "), ""
+
+
+def is_count(key: str) -> bool:
+    """Whether a measure counts something (``n_reversals``): shown as a whole number."""
+    return key.startswith("n_") or key.endswith("_count")
+
+
+def fmt_measure(key: str, v, fmt=fmt_cell) -> str:
+    """A measure's value: a count that is a whole number as an integer (``5``, not
+    ``5.00``; the measures store counts as floats), anything else by ``fmt``."""
+    if is_count(key) and isinstance(v, (int, float)) and not isinstance(v, bool) \
+            and math.isfinite(v) and float(v).is_integer():
+        return str(int(v))
+    return fmt(v)
 
 
 def measures_rows(measures: dict) -> list[tuple[str, str, str]]:
@@ -55,7 +88,7 @@ def measures_rows(measures: dict) -> list[tuple[str, str, str]]:
         if isinstance(v, (list, dict)):
             continue
         name, unit = label_unit(k)
-        rows.append((name, fmt_cell(v), unit))
+        rows.append((name, fmt_measure(k, v), unit))
     return rows
 
 
@@ -65,8 +98,46 @@ def compared_rows(meas: dict, sim: dict, fmt=fmt_cell) -> list[tuple[str, str, s
     for k in meas:
         if not isinstance(meas[k], (list, dict)):
             name, unit = label_unit(k)
-            rows.append((name, fmt(meas.get(k)), fmt(sim.get(k)), unit))
+            rows.append((name, fmt_measure(k, meas.get(k), fmt), fmt_measure(k, sim.get(k), fmt), unit))
     return rows
+
+
+# ----------------------------------------------------------------------------- coefficients at a bound
+
+def at_bound_names(summary: dict) -> list[str]:
+    """Coefficients of ``summary['fit']`` that the fit left at their bound, in the
+    fit's order.
+
+    A structured ``fit.at_bound`` list is used when the summary has one; else the
+    names are read from what identify runs record: the diagnosis ``flags``
+    (``"Nv: at its bound (its sign would flip); not identified"``) and the fit's
+    ``warnings`` (``"Nv: stopped at its bound (its sign would flip): ..."``).
+    """
+    fit = summary.get("fit") or {}
+    coefs = fit.get("coefficients") or {}
+    listed = fit.get("at_bound")
+    if isinstance(listed, (list, tuple)):
+        names = {str(n) for n in listed}
+    else:
+        texts = list(fit.get("warnings") or []) + list((summary.get("diagnosis") or {}).get("flags") or [])
+        names = {m["name"] for m in map(_AT_BOUND_TEXT.match, map(str, texts)) if m}
+    return [n for n in coefs if n in names]
+
+
+def bound_value(c: dict) -> float | None:
+    """The bound an at-bound coefficient sits at.  Coefficients are bounded only by
+    their sign (:func:`shipman.analysis.problem.physical_bounds`), so it is 0; a
+    value clearly off zero (a bound of another kind) is shown as it is."""
+    v, ini = c.get("identified"), c.get("initial")
+    if not isinstance(v, (int, float)) or not math.isfinite(v):
+        return 0.0
+    scale = abs(ini) if isinstance(ini, (int, float)) and math.isfinite(ini) and ini else 1.0
+    return 0.0 if abs(v) <= 1e-9 * scale else float(v)
+
+
+def fmt_at_bound(c: dict, nd: int = 4) -> str:
+    """An at-bound coefficient's value: ``0 (at bound)``."""
+    return f"{fmt_number(bound_value(c) + 0.0, nd)} ({AT_BOUND})"
 
 
 def imo_rows(imo: list[dict]) -> list[tuple[str, ...]]:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from .. import figures as F
 from ..load import Run, fit_frames
-from ..summary_md import md_table
+from ..summary_md import AT_BOUND_NOTE, at_bound_names, fmt_at_bound, md_table
 from .common import Section, f, fit_figures, g, run_header
 from .diagnosis import diagnosis_block, mismatch_spans
 from .sensitivity import sensitivity_block
@@ -39,16 +39,25 @@ def _agreement(sec: Section, s: dict) -> None:
                       *[f"heading {STAGE_NAMES[st]} [deg]" for st in stages]), rows), "")
 
 
-def _coefficients(sec: Section, fit: dict) -> None:
+def _coefficients(sec: Section, s: dict) -> None:
+    """The coefficient table of ``s['fit']``; one the fit held at its bound is shown
+    as ``0 (at bound)``, without a standard error."""
+    fit = s.get("fit") or {}
+    bound = set(at_bound_names(s))
     rows = []
     for n, c in (fit.get("coefficients") or {}).items():
         ini, idv, sd = c.get("initial"), c.get("identified"), c.get("std")
+        if n in bound:
+            rows.append((n, g(ini), fmt_at_bound(c), "—", "—"))
+            continue
         rel = (100 * sd / abs(idv)) if (sd is not None and idv) else None
         shift = ((idv - ini) / sd) if (sd and ini is not None and idv is not None) else None
         rows.append((n, g(ini), f"{g(idv)} ± {g(sd, 2)}", g(rel, 2), "—" if shift is None else f"{shift:+.1f}"))
     if rows:
         sec.add("### Coefficients (± 1 standard error)", "",
                 md_table(("coefficient", "initial", "identified ± s.e.", "s.e. [%]", "change / s.e."), rows), "")
+        if bound:
+            sec.add(AT_BOUND_NOTE, "")
 
 
 def convergence_stages(s: dict) -> list[dict]:
@@ -74,7 +83,7 @@ def _figures_after(sec: Section, run: Run, pre: str, fit: dict) -> None:
         sensitivity_block(sec, run, pre, (run.manifest.get("options") or {}).get("threshold", 0.1), "gradient")
         if (s.get("sensitivity") or {}).get("auto"):
             sec.add(f"Fitted (from the sensitivity step): {', '.join(s['sensitivity']['auto'])}.", "")
-    _coefficients(sec, fit)
+    _coefficients(sec, s)
     corr = fit.get("correlation") or {}
     if corr.get("names") and len(corr["names"]) >= 2:
         sec.figure(f"{pre}-correlation.png",

@@ -7,7 +7,7 @@ import numpy as np
 from ...analysis.report_data import simulate_marks
 from .. import figures as F
 from ..load import Run, column, ship_dimensions
-from ..summary_md import fmt_cell, imo_rows, label_unit, md_table
+from ..summary_md import fmt_measure, imo_rows, label_unit, md_table
 from .common import Section, f, manoeuvre_title, run_header
 
 
@@ -50,7 +50,7 @@ def measures_table(meas: dict, L: float | None) -> str:
         name, unit = label_unit(k)
         in_L = f(v / L, 2) if unit == "m" and L and isinstance(v, (int, float)) and \
             not isinstance(v, bool) else ""
-        rows.append((name, fmt_cell(v), unit, in_L))
+        rows.append((name, fmt_measure(k, v), unit, in_L))
     if not rows:
         return ""
     head = ("measure", "value", "unit", f"in ship lengths (L = {L:g} m)" if L else "in ship lengths")

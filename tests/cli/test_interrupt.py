@@ -1,0 +1,83 @@
+"""Ctrl-C: one line on stderr, exit code 130, no traceback, nothing written."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+TANKER = ROOT / "ships" / "esso_190k.yaml"
+LINE = "shipman: interrupted; nothing written"
+
+
+def _command_started(pid: int) -> bool:
+    """Whether the child is inside the command body: it imports numpy only there
+    (importing shipman.cli does not), so numpy's extension is mapped then."""
+    try:
+        return "numpy" in Path(f"/proc/{pid}/maps").read_text()
+    except OSError:
+        return True         # no /proc: rely on the time alone
+
+
+@pytest.mark.skipif(os.name != "posix", reason="SIGINT to a child process")
+def test_ctrl_c_prints_one_line_exits_130_and_writes_nothing(tmp_path):
+    out = tmp_path / "DIR"
+    t0 = time.monotonic()
+    proc = subprocess.Popen([sys.executable, "-m", "shipman", "simulate", str(TANKER),
+                             "--duration", "3000", "--out", str(out)],
+                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        # ~1.5 s in, and past the interpreter's start-up (slow on a loaded machine)
+        while proc.poll() is None and time.monotonic() - t0 < 30 and not _command_started(proc.pid):
+            time.sleep(0.05)
+        time.sleep(max(0.0, 1.5 - (time.monotonic() - t0)))
+        if proc.poll() is not None:
+            pytest.skip("the simulation finished before it could be interrupted")
+        proc.send_signal(signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 130, stderr
+    assert stderr == LINE + "\n"
+    assert "Traceback" not in stdout + stderr
+    assert not out.exists()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_interrupt_while_the_run_directory_is_written_leaves_nothing(tmp_path, monkeypatch, capsys):
+    """The worst moment: files already in the hidden temporary run directory."""
+    from shipman.cli import main
+    from shipman.io.rundir import RunDir
+    real = RunDir.write_text
+
+    def interrupted(self, name, text):
+        real(self, name, text)
+        assert any(self.path.iterdir())
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(RunDir, "write_text", interrupted)
+    out = tmp_path / "DIR"
+    with pytest.raises(SystemExit) as exc:
+        main(["simulate", str(TANKER), "--duration", "60", "--out", str(out)])
+    assert exc.value.code == 130
+    err = capsys.readouterr().err
+    assert err == LINE + "\n"
+    assert not out.exists()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_other_exit_codes_are_unchanged(tmp_path, capsys):
+    from shipman.cli import main
+    with pytest.raises(SystemExit) as exc:
+        main(["simulate", str(tmp_path / "no_such_ship.yaml"), "--out", str(tmp_path / "DIR")])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert err.startswith("shipman: error:") and "interrupted" not in err
