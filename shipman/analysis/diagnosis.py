@@ -46,7 +46,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.stats import chi2 as chi2_dist
+from scipy.special import chdtri
 
 from ..progress import as_progress
 from ..state import IPSI, IX, IY
@@ -411,7 +411,7 @@ def _simplify(union, race, model, k_model, chosen, steps, cands, rows, m, max_it
         # told from the simpler one (robust Wald test of the nesting constraint)?
         R = c.simpler[2](n_trials)
         wald = _robust_wald(union, model, c, contrast=R)
-        need = float(chi2_dist.ppf(WALD_LEVEL, R.shape[0]))
+        need = float(_chi2_quantile(R.shape[0]))
         bar = model.evaluation.chi2 + SIMILAR_BIC - (k_s - k_model) * math.log(m)
         task = Task(x, cols, label=s.name, max_iterations=max_iterations)
         with progress.stage("simplification", f"{s.name} instead of {c.name}"):
@@ -444,7 +444,7 @@ def _eliminate(union, race, model, k_model, chosen, steps, rows, max_iterations,
     at a time can each look significant and yet, together, explain the same part of
     the misfit (on real data a slowly changing current and the logged wind)."""
     while chosen:
-        need = {c.name: float(chi2_dist.ppf(WALD_LEVEL, race.k(c))) for c in chosen}
+        need = {c.name: float(_chi2_quantile(race.k(c))) for c in chosen}
         walds = {c.name: _robust_wald(union, model, c) for c in chosen}
         weakest = min(chosen, key=lambda c: walds[c.name] / need[c.name])
         if walds[weakest.name] >= need[weakest.name]:
@@ -562,7 +562,7 @@ def _choose(union, race, model, k_model, screened, best, cands, table, m, max_it
     if not (bic0 - bic >= MIN_DELTA_BIC and (imp >= MIN_IMPROVEMENT or prior_gain >= MIN_DELTA_BIC)):
         return None
     wald = _robust_wald(union, task, c)
-    need = float(chi2_dist.ppf(WALD_LEVEL, race.k(c)))
+    need = float(_chi2_quantile(race.k(c)))
     table[c.name].update(wald=wald, wald_needed=need)
     if wald < need:
         # chi-square says yes, but residuals correlated in time (model error) make it
@@ -582,6 +582,11 @@ def _choose(union, race, model, k_model, screened, best, cands, table, m, max_it
         info["alike"] = {"effect": c.name, "coefficients_instead": moved,
                          "data_chi2_difference": data_gap}
     return c, task, info
+
+
+def _chi2_quantile(k) -> float:
+    """The chi-square quantile at :data:`WALD_LEVEL` for ``k`` degrees of freedom."""
+    return float(chdtri(k, 1.0 - WALD_LEVEL))
 
 
 def _robust_wald(union, task, c, contrast=None) -> float:

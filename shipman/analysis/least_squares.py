@@ -47,7 +47,6 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import optimize
 
 from ..errors import InputError
 from ..progress import as_progress
@@ -557,6 +556,7 @@ def finish(p, x, ev, loss="linear", f_scale=3.0, input_noise=True) -> FitResult:
 
 def _fit_scipy(p, x0, method, loss, f_scale, max_iterations, tol, progress, seed=None):
     """scipy's least_squares / minimize on the batched residuals and Jacobian."""
+    from scipy import optimize     # imported here: the default batch-lm does not need it
     s = p.scale
     cols = p.all_columns()
     lo = (p.lower - x0) / s
