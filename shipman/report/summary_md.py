@@ -177,6 +177,21 @@ def simulation_markdown(summary: dict) -> str:
     return "\n".join(parts)
 
 
+def _initial_state_text(init: dict) -> str:
+    """The replay's initial state with its uncertainty, and how it was found."""
+    def pm(key, unit, fmt):
+        v, sd = init.get(f"{key}_{unit}"), init.get(f"{key}_std_{unit}")
+        if v is None:
+            return None
+        shown = {"mps": "m/s", "degps": "deg/s"}.get(unit, unit)
+        return f"{key} {v:{fmt}}" + (f" ± {sd:.2g}" if sd is not None else "") + f" {shown}"
+    bits = [b for b in (pm("x", "m", ".2f"), pm("y", "m", ".2f"), pm("heading", "deg", ".2f"),
+                        pm("u", "mps", ".3f"), pm("v", "mps", ".3f"), pm("r", "degps", ".3f"))
+            if b]
+    how = init.get("method", "the logged state")
+    return (", ".join(bits) + f" ({how})") if bits else f"({how})"
+
+
 def replay_markdown(summary: dict) -> str:
     tr = summary["trial"]
     r = summary["rmsd"]
@@ -185,7 +200,7 @@ def replay_markdown(summary: dict) -> str:
              f"Log `{tr['file']}`: {tr['samples']} samples over {tr['duration_s']:.1f} s; "
              f"recognised as **{m['kind']}** (execute at {m['t_execute_s']:.1f} s). "
              f"Model `{summary['ship']['model']}` driven by the logged rudder and propeller "
-             f"from {summary['initial_state'].get('method', 'the logged state')}; "
+             f"from the initial state {_initial_state_text(summary['initial_state'])}; "
              f"RK4, dt = {summary['integrator']['dt_s']:g} s."
              + (f" Environment: {summary['environment']['text']}."
                 if (summary.get("environment") or {}).get("effects") else ""), "",
