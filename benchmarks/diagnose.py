@@ -169,6 +169,18 @@ def print_results(results: dict, budgets: dict, label: str) -> None:
         print(f"| {name} | " + " | ".join(cells) + " |")
 
 
+def warm_up(code_root: Path) -> float:
+    """Compile the optional kernel into its on-disk cache (a replay in a fresh process)
+    so that no case pays the one-off compilation a first use after install does;
+    returns the seconds that took (near zero with a warm cache)."""
+    out = Path(tempfile.mkdtemp(prefix="shipman-bench-warm-")) / "run"
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "shipman", "simulate", "ships/kvlcc2.yaml", "--trial",
+                    "trials/concealed/current_turning.csv", "--initial", "log", "--out", str(out)],
+                   cwd=ROOT, env=dict(os.environ, PYTHONPATH=str(code_root)), capture_output=True)
+    return time.perf_counter() - t0
+
+
 def worktree(rev: str) -> Path:
     path = Path(tempfile.mkdtemp(prefix="shipman-baseline-"))
     subprocess.run(["git", "worktree", "add", "--detach", str(path), rev], cwd=ROOT, check=True,
@@ -191,6 +203,7 @@ def main(argv=None):
     budgets = {c: all_cases[c][1] for c in chosen}
     base_root = worktree(args.baseline_rev) if args.baseline_rev else None
     results, baseline = {}, {}
+    warm = warm_up(ROOT)
     try:
         for name in chosen:
             case_args = all_cases[name][0]
@@ -205,7 +218,8 @@ def main(argv=None):
                            capture_output=True)
     head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
                           text=True).stdout.strip()
-    print(f"shipman diagnosis benchmark — {os.cpu_count()} cores, code at {head}")
+    print(f"shipman diagnosis benchmark — {os.cpu_count()} cores, code at {head}; "
+          f"kernel warm-up (a replay, compiling the kernel if its cache is cold) {warm:.1f} s")
     print_results(results, budgets, f"this checkout ({head})")
     if baseline:
         print_results(baseline, budgets, f"baseline {args.baseline_rev}")
