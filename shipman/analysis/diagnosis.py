@@ -31,7 +31,11 @@ The diagnosis of an identification (:func:`diagnose`):
    chosen the remaining candidates are screened and fitted again on top of it,
    up to :data:`MAX_EFFECTS`; the last fit holds every chosen effect and the
    coefficients jointly, and the verdict names them in the order they were
-   added (``current+rudder_bias``);
+   added (``current+rudder_bias``).  Then two backward steps on that joint
+   fit: a richer effect gives way to the simpler one it nests when they fit
+   alike or the robust Wald test cannot tell them apart (:func:`_simplify`),
+   and an effect that no longer passes the robust Wald test beside the others
+   is removed and the rest re-fitted (:func:`_eliminate`);
 6. **says it**, with the estimates, their uncertainty and what each effect
    bought, and says as plainly what remains: residual windows still above the
    noise after the chosen effects (where, with their signature) make the
