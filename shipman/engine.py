@@ -128,7 +128,8 @@ def default_dt(L: float, U: float) -> float:
     return float((L / U) / 25.0)
 
 
-def _broadcast_params(P: Mapping, batch: int) -> dict:
+def broadcast_params(P: Mapping, batch: int) -> dict:
+    """Parameters as floats (shared) or ``(batch,)`` arrays (per member); strings kept."""
     out = {}
     for k, v in P.items():
         a = np.asarray(v, dtype=float) if not isinstance(v, str) else v
@@ -198,7 +199,7 @@ def simulate(model: Model, params: Mapping, x0: np.ndarray, program, duration: f
     if not (duration >= 0 and np.isfinite(duration)):
         raise InputError(f"duration must be >= 0 s, got {duration}")
     nsteps = int(np.ceil(duration / dt - 1e-9))
-    P = model.prepare(_broadcast_params(params, B))
+    P = model.prepare(broadcast_params(params, B))
     COUNTER.add(B)
     program.prepare(t0=t0, dt=dt, nsteps=nsteps, batch=B, X0=X)
     stepper = _Stepper(model, P, B, dt, actuators, program,

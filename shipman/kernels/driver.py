@@ -11,12 +11,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..engine import MAX_RATE_RADPS, MAX_SPEED_MPS, MemberStatus, SimResult
+from ..engine import MAX_RATE_RADPS, MAX_SPEED_MPS, MemberStatus, SimResult, broadcast_params
 from ..progress import COUNTER
 from ..programs import MemberSeries
 from ..state import N_STATES, STATE_NAMES
 from . import layout
-from .pack import broadcast_params, model_code, pack_environment, pack_model
+from .pack import model_code, pack_environment, pack_model
 
 #: the engine's reason for a member frozen by its divergence check (shipman.engine.simulate)
 DIVERGED = "non-finite or absurd state (diverged)"

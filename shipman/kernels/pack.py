@@ -16,7 +16,6 @@ from ..environment import GridCurrent
 from ..environment.current import Current, LinearCurrent, TableCurrent, TidalCurrent
 from ..environment.steady_force import SteadyForce
 from ..environment.wind import MemberWind, RelativeWindSeries, Wind, WindSeries
-from ..errors import InputError
 from ..models import mmg4 as _mmg4
 from ..models.mmg import MMG
 from ..models.mmg4 import MMG4
@@ -74,18 +73,6 @@ def supported(model, params: Mapping, environment=None) -> bool:
     return model_code(model, params) is not None and environment_supported(environment)
 
 
-def broadcast_params(P: Mapping, batch: int) -> dict:
-    """Per-member parameters as in :func:`shipman.engine.simulate` (``_broadcast_params``)."""
-    out = {}
-    for k, v in P.items():
-        a = np.asarray(v, dtype=float) if not isinstance(v, str) else v
-        if isinstance(a, np.ndarray) and a.ndim > 0:
-            if a.shape != (batch,):
-                raise InputError(f"parameter {k!r} has shape {a.shape}, expected ({batch},)")
-        out[k] = a if (isinstance(a, np.ndarray) and a.ndim > 0) else (float(a) if not isinstance(a, str) else a)
-    return out
-
-
 def _column(value, B):
     return np.broadcast_to(np.asarray(value, dtype=float), (B,))
 
@@ -101,16 +88,9 @@ def mmg4_constants(c: Mapping, B: int) -> dict:
     damping = 2.0 * c["roll_damping_ratio"] * np.sqrt((c["Ix"] + c["Jx"]) * q5 * c44)
     # MMG4.solve: the mass matrix (v, p, r) and the mass terms of its right-hand side
     q3 = 0.5 * rho * L ** 3
-    q5 = q3 * L * L
     m, xG = c["mass"], c["xG"]
     mx, my = c["mx"] * q3, c["my"] * q3
-    M = np.zeros((B, 3, 3))
-    M[:, 0, 0] = m + my
-    M[:, 0, 1] = M[:, 1, 0] = -my * c["ly"] * L
-    M[:, 0, 2] = M[:, 2, 0] = m * xG + my * c["alphay"] * L
-    M[:, 1, 1] = (c["Ix"] + c["Jx"]) * q5
-    M[:, 2, 2] = (c["Iz"] + c["Jz"]) * q5 + m * xG * xG
-    inv = np.linalg.inv(M)
+    inv = np.linalg.inv(MMG4.mass_matrix(c, B))
     out = {"c44": c44, "damping": damping, "m_mx": m + mx, "m_my": m + my,
            "mxlxL": mx * c["lx"] * L, "xGm": xG * m}
     out.update({f"Minv{i}{j}": inv[:, i, j] for i in range(3) for j in range(3)})

@@ -244,22 +244,33 @@ class MMG4(MMG):
         K = KH + KR - c44 * phi - damping * p
         return {"X": XH + (1.0 - c["tP"]) * T + XR, "Y": YH + YR, "K": K, "N": NH + NR}
 
-    def solve(self, X, F, c):
-        u = X[:, IU]
-        v = X[:, IV]
-        r = X[:, IR]
+    @staticmethod
+    def mass_matrix(c, B):
+        """The (B, 3, 3) mass matrix of (v, p, r), added masses included, from the
+        prepared parameters ``c``."""
         L, rho = c["L"], c["rho"]
         q3 = 0.5 * rho * L ** 3
         q5 = q3 * L * L
         m, xG = c["mass"], c["xG"]
-        mx, my = c["mx"] * q3, c["my"] * q3
-        B = X.shape[0]
+        my = c["my"] * q3
         M = np.zeros((B, 3, 3))
         M[:, 0, 0] = m + my
         M[:, 0, 1] = M[:, 1, 0] = -my * c["ly"] * L
         M[:, 0, 2] = M[:, 2, 0] = m * xG + my * c["alphay"] * L
         M[:, 1, 1] = (c["Ix"] + c["Jx"]) * q5
         M[:, 2, 2] = (c["Iz"] + c["Jz"]) * q5 + m * xG * xG
+        return M
+
+    def solve(self, X, F, c):
+        u = X[:, IU]
+        v = X[:, IV]
+        r = X[:, IR]
+        L, rho = c["L"], c["rho"]
+        q3 = 0.5 * rho * L ** 3
+        m, xG = c["mass"], c["xG"]
+        mx, my = c["mx"] * q3, c["my"] * q3
+        B = X.shape[0]
+        M = self.mass_matrix(c, B)
         rhs = np.stack([F["Y"] - (m + mx) * u * r,
                         F["K"] + mx * c["lx"] * L * u * r,
                         F["N"] - xG * m * u * r], axis=1)

@@ -308,7 +308,8 @@ def test_mmg4_accelerations_agree():
     """The compiled mmg4 right-hand side against MMG4.accelerations at scattered states
     (large heel and roll rate, drift, astern, at rest, propeller reversed), with loads."""
     from shipman.kernels import jit
-    from shipman.kernels.pack import broadcast_params, model_code, pack_model
+    from shipman.engine import broadcast_params
+    from shipman.kernels.pack import model_code, pack_model
     ship = load_ship(ROOT / "ships" / "s175.yaml")
     model = get_model(ship.model)
     n_ = 64
