@@ -113,20 +113,32 @@ def main(argv=None):
 
     # full scale: the 1979 trial's 35-deg port turn from 7.7 kn (Mikelis & Taylor, Fig. 7)
     from shipman.manoeuvres import Manoeuvre, run_manoeuvre
-    from shipman.scaling import froude_scale
+    from shipman.errors import InputError
+    from shipman.scaling import DEFAULT_CORRECTIONS, froude_scale
+    label_note = {}
     trial = {"time_to_90_s": 262, "time_to_180_s": 512, "time_to_270_s": 820, "time_to_360_s": 1150}
     mt = {"time_to_90_s": 258, "time_to_180_s": 515, "time_to_270_s": 829, "time_to_360_s": 1155}
     rows = []
     preds = {}
     for label, sh in (("particulars only", ship), ("identified", identified)):
-        full = froude_scale(sh, 108.3, speed_kn=7.7)
+        try:
+            full = froude_scale(sh, 108.3, speed_kn=7.7)
+        except InputError as err:
+            # an identified R0 below the model's own friction line: the friction correction
+            # would make it negative; scale with the other corrections and say so
+            print(f"\n{label}: {err}; scaled without it", file=sys.stderr)
+            full = froude_scale(sh, 108.3, speed_kn=7.7,
+                                corrections=[c for c in DEFAULT_CORRECTIONS if c != "friction"])
+            label_note[label] = " (no friction correction)"
         run = run_manoeuvre(full, Manoeuvre("turning", rudder_deg=-35, speed_kn=7.7, duration_s=2500))
         preds[label] = run.measures
     for k in trial:
         rows.append((k.replace("time_to_", "").replace("_s", " deg"), float(trial[k]), float(mt[k]),
                      preds["particulars only"][k], preds["identified"][k]))
     print_table("Full scale, 35 deg port turn from 7.7 kn: times to heading change [s]", rows,
-                ("heading change", "trial 1979", "Mikelis & Taylor", "particulars only", "identified (scaled)"))
+                ("heading change", "trial 1979", "Mikelis & Taylor",
+                 "particulars only" + label_note.get("particulars only", ""),
+                 "identified (scaled)" + label_note.get("identified", "")))
 
 
 if __name__ == "__main__":
