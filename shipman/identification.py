@@ -257,6 +257,8 @@ def identify_to_run(ship_path, trial_paths, params="auto", method="batch-lm", ob
         if not names:
             raise InputError("--params auto: no coefficient passed the sensitivity threshold; "
                              "name them with --params")
+        progress.say(f"sensitivity: --params auto chose {len(names)} of {len(candidates)} "
+                     f"coefficients (threshold {threshold:g}): {','.join(names)}")
     else:
         names = [n.strip() for n in params.split(",") if n.strip()]
         unknown = [n for n in names if n not in candidates]

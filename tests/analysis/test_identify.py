@@ -144,6 +144,20 @@ def test_cli_sensitivity_and_identify(tmp_path):
     assert "iteration" in p.stderr                           # progress on the terminal
 
 
+def test_progress_names_the_coefficients_params_auto_chose(tmp_path):
+    """A user watching the terminal learns which coefficients --params auto chose."""
+    from shipman.identification import identify_to_run
+    from shipman.progress import Progress
+    lines = []
+    summary, _ = identify_to_run(TANKER, [TRAN / "turning.csv"], params="auto", max_iterations=1,
+                                 per_trial=False, diagnose=False, out=tmp_path / "i",
+                                 progress=Progress(lines.append))
+    chosen = summary["sensitivity"]["auto"]
+    said = [ln for ln in lines if "--params auto chose" in ln]
+    assert len(said) == 1 and said[0].endswith(",".join(chosen))
+    assert f"chose {len(chosen)} of" in said[0]
+
+
 @pytest.mark.parametrize("args,needle", [
     (["--params", "Xfoo"], "--params"),
     (["--method", "newton"], "--method"),
