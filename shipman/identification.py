@@ -284,7 +284,9 @@ def identify_to_run(ship_path, trial_paths, params="auto", method="batch-lm", ob
                              coefficients_only=None if method == "batch-lm" else res)
         res = diag.coefficients_only
     per = []
-    if per_trial and len(trials) > 1:
+    # the windows of a segmented log are parts of one trial: a fit to each 30-s window
+    # alone says nothing (and costs a fit per window)
+    if per_trial and len(trials) > 1 and not segment_s:
         with progress.stage("per-trial fits"):
             for tr, r1 in zip(trials, fit_each_trial(res, max_iterations, progress)):
                 per.append({"trial": tr.name, "coefficients": r1.coefficients,
@@ -321,6 +323,8 @@ def identify_to_run(ship_path, trial_paths, params="auto", method="batch-lm", ob
         "coefficients_only_fit": fit_summary(res) if final_res is not res else None,
         "diagnosis": None if diag is None else diag.to_dict(),
         "per_trial_fits": per,
+        "segments": None if not segment_s else {
+            "length_s": float(segment_s), "logs": len(trial_paths), "windows": len(trials)},
         "dropped_trials": dropped,
         "status": "ok" if final_res.success and not dropped else (
             "not_converged" if not final_res.success else "trials_dropped"),

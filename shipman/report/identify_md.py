@@ -116,11 +116,19 @@ def identify_markdown(summary: dict, timing: dict | None = None) -> str:
     return "\n".join(parts)
 
 
+def _trials_text(summary: dict) -> str:
+    """'2 trial(s)', or for a segmented run '1 log(s) in 13 windows of 30 s'."""
+    seg = summary.get("segments")
+    if seg:
+        return f"{seg['logs']} log(s) in {seg['windows']} windows of {seg['length_s']:g} s"
+    return f"{len(summary['trials'])} trial(s)"
+
+
 def identify_terminal(summary: dict, timing: dict | None = None) -> str:
     f = summary["fit"]
     ri, rf = summary["rmsd"]["initial"], summary["rmsd"]["final"]
     lines = [f"{summary['ship']['name']}: identified {len(f['coefficients'])} coefficients from "
-             f"{len(summary['trials'])} trial(s) — {f['method']}, {_iterations(f)}",
+             f"{_trials_text(summary)} — {f['method']}, {_iterations(f)}",
              f"  {_run_cost(summary, timing)}",
              f"  position RMSD  {fmt_cell(ri.get('position_m')):>9} -> {fmt_cell(rf.get('position_m')):>9} m",
              f"  heading RMSD   {fmt_cell(ri.get('heading_deg')):>9} -> {fmt_cell(rf.get('heading_deg')):>9} deg"]

@@ -169,3 +169,19 @@ def test_identify_bad_options_exit_2(tmp_path, args, needle):
                         *args, "--out", str(tmp_path / "i")], capture_output=True, text=True, timeout=600)
     assert p.returncode == 2 and needle in p.stderr and "Traceback" not in p.stderr
     assert not (tmp_path / "i").exists()
+
+
+def test_a_segmented_log_is_one_trial_in_windows(tmp_path):
+    """--segment cuts one log into windows of one trial: no fit per window, and the
+    headline counts logs and windows, not trials."""
+    from shipman.identification import identify_to_run
+    from shipman.report.identify_md import identify_terminal
+    summary, _ = identify_to_run(TANKER, [TRAN / "turning.csv"], params="Yccd,Nccd",
+                                 max_iterations=1, per_trial=True, diagnose=False,
+                                 segment_s=300.0, out=tmp_path / "i")
+    seg = summary["segments"]
+    assert seg["logs"] == 1 and seg["length_s"] == 300.0
+    assert seg["windows"] == len(summary["trials"]) > 1
+    assert summary["per_trial_fits"] == []
+    head = identify_terminal(summary).splitlines()[0]
+    assert f"1 log(s) in {seg['windows']} windows of 300 s" in head and "trial(s)" not in head
