@@ -44,6 +44,9 @@ RHO_SEA = 1025.0  # [kg/m^3]
 MAX_MAGNITUDE = 1e12
 
 #: particulars every model understands: key -> (check, description)
+#: plausible water density [kg/m^3]: fresh water at 40 C (992) to dense brine-free sea water
+WATER_DENSITY = (950.0, 1100.0)
+
 GENERIC_PARTICULARS = {
     "Lpp_m": ("pos", "length between perpendiculars [m]"),
     "Loa_m": ("pos", "length over all [m]"),
@@ -57,7 +60,7 @@ GENERIC_PARTICULARS = {
     "design_speed_kn": ("pos", "design (service) speed [kn]"),
     "nominal_rpm": ("pos", "nominal propeller speed [rpm]"),
     "xG_m": ("real", "longitudinal centre of gravity from midship, forward positive [m]"),
-    "rho_kgpm3": ("pos", "water density [kg/m^3]"),
+    "rho_kgpm3": ("water_density", "water density [kg/m^3] (fresh 998, sea 1025)"),
     "GM_m": ("pos", "transverse metacentric height [m]"),
     "KG_m": ("pos", "centre of gravity above keel [m]"),
     "kyy_m": ("pos", "pitch radius of gyration [m] (wave added resistance; default 0.25 Lpp)"),
@@ -182,6 +185,9 @@ def _check_value(path: str, v, kind: str, problems: list[str]) -> None:
         problems.append(f"{path}: must be >= 0, got {v!r}")
     elif kind == "frac" and not (0 < v <= 1):
         problems.append(f"{path}: must be in (0, 1], got {v!r}")
+    elif kind == "water_density" and not (WATER_DENSITY[0] <= v <= WATER_DENSITY[1]):
+        problems.append(f"{path}: {v!r} kg/m^3 is not water (fresh 998, sea 1025; allowed "
+                        f"{WATER_DENSITY[0]:g}-{WATER_DENSITY[1]:g}); check the units")
 
 
 def _check_section(name: str, section, allowed: Mapping[str, tuple], problems: list[str],
