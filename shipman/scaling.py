@@ -85,6 +85,7 @@ from dataclasses import replace
 
 from .errors import InputError
 from .physics import estimation as est
+from .validation import WATER_DENSITY
 
 #: hull roughness of a new ship, ITTC 1978 [m]
 HULL_ROUGHNESS_M = 150e-6
@@ -302,8 +303,10 @@ def froude_scale(ship, scale: float, rho_ship: float = 1025.0, corrections=DEFAU
     if declared is not None and not math.isclose(float(declared), scale, rel_tol=1e-3):
         raise InputError(f"particulars.scale: the file declares 1:{float(declared):g}, not "
                          f"1:{scale:g} as asked", source=ship.source)
-    if not (isinstance(rho_ship, (int, float)) and 900.0 < rho_ship < 1100.0):
-        raise InputError(f"--rho: water density must be in (900, 1100) kg/m^3, got {rho_ship}")
+    lo, hi = WATER_DENSITY
+    if not (isinstance(rho_ship, (int, float)) and lo <= rho_ship <= hi):
+        raise InputError(f"--rho: water density must be in [{lo:g}, {hi:g}] kg/m^3 "
+                         f"(fresh 998, sea 1025), got {rho_ship}")
     corrections = parse_corrections(corrections)
     lam = float(scale)
     sq = math.sqrt(lam)

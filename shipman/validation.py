@@ -26,6 +26,9 @@ from typing import Callable, Iterable, Mapping
 
 import numpy as np
 
+#: plausible water density [kg/m^3]: warm fresh water (992 at 40 C) to dense sea water
+WATER_DENSITY = (950.0, 1100.0)
+
 from .errors import InputError
 
 __all__ = ["is_number", "check_number", "get_number", "number_list", "text_number",

@@ -36,7 +36,7 @@ from typing import Any, Mapping
 import yaml
 
 from ..errors import InputError
-from ..validation import is_number
+from ..validation import WATER_DENSITY, is_number
 from .yamlfile import load_yaml
 
 RHO_SEA = 1025.0  # [kg/m^3]
@@ -44,9 +44,6 @@ RHO_SEA = 1025.0  # [kg/m^3]
 MAX_MAGNITUDE = 1e12
 
 #: particulars every model understands: key -> (check, description)
-#: plausible water density [kg/m^3]: fresh water at 40 C (992) to dense brine-free sea water
-WATER_DENSITY = (950.0, 1100.0)
-
 GENERIC_PARTICULARS = {
     "Lpp_m": ("pos", "length between perpendiculars [m]"),
     "Loa_m": ("pos", "length over all [m]"),
