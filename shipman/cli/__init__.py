@@ -13,6 +13,7 @@ work area, for resuming (:mod:`shipman.study.runner`).
 
 from __future__ import annotations
 
+import os
 import sys
 import traceback
 
@@ -75,15 +76,23 @@ def _interruption(exc: BaseException | None) -> KeyboardInterrupt | None:
     return None
 
 
-def _interrupted(exc: KeyboardInterrupt) -> None:
-    """One line on stderr (the traceback first with ``--debug``) and exit 130."""
+def _interrupted(exc: KeyboardInterrupt, process: bool = False) -> None:
+    """One line on stderr (the traceback first with ``--debug``) and exit 130.
+
+    ``process``: shipman is the process (the console script).  Then it ends
+    with ``os._exit``: an interrupt that lands inside code CPython ran with
+    ``PyRun_String`` (some imports do) marks the interpreter, which then kills
+    itself with SIGINT at exit whatever ``sys.exit`` asked for."""
     try:
         if _state["debug"]:
             traceback.print_exception(type(exc), exc, exc.__traceback__, file=sys.stderr)
         sys.stderr.write(INTERRUPTED + "\n")
         sys.stderr.flush()
+        sys.stdout.flush()
     except (KeyboardInterrupt, OSError):    # a second Ctrl-C, or stderr gone
         pass
+    if process:
+        os._exit(EXIT_INTERRUPTED)
     sys.exit(EXIT_INTERRUPTED)
 
 
@@ -100,9 +109,9 @@ def main(argv=None) -> None:
             typer.echo(f"shipman: error: {err}", err=True)
             sys.exit(getattr(err, "exit_code", EXIT_BAD_INPUT))
     except KeyboardInterrupt as exc:                # outside typer's own handling
-        _interrupted(exc)
+        _interrupted(exc, process=argv is None)
     except SystemExit as exc:
         ki = _interruption(exc.__context__)
         if ki is None or exc.code in (0, None):     # not an interruption, or one handled
             raise
-        _interrupted(ki)
+        _interrupted(ki, process=argv is None)
