@@ -11,7 +11,7 @@ from . import __version__
 from .analysis.least_squares import fit, fit_each_trial
 from .analysis.problem import FitProblem, Request, aggregate_rmsd
 from .analysis.report_data import add_identify_record
-from .analysis.sensitivity import sensitivity
+from .analysis.sensitivity import COLLINEARITY_LIMIT, sensitivity
 from .errors import InputError
 from .io.jsonfile import jsonable
 from .io.rundir import RunDir, check_out_dir, utc_now
@@ -258,7 +258,8 @@ def identify_to_run(ship_path, trial_paths, params="auto", method="batch-lm", ob
             raise InputError("--params auto: no coefficient passed the sensitivity threshold; "
                              "name them with --params")
         progress.say(f"sensitivity: --params auto chose {len(names)} of {len(candidates)} "
-                     f"coefficients (threshold {threshold:g}): {','.join(names)}")
+                     f"coefficients (threshold {threshold:g}, collinearity index <= "
+                     f"{COLLINEARITY_LIMIT:g}): {','.join(names)}")
     else:
         names = [n.strip() for n in params.split(",") if n.strip()]
         unknown = [n for n in names if n not in candidates]

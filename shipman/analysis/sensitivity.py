@@ -47,8 +47,9 @@ class SensitivityResult:
 
     @property
     def auto(self) -> list:
-        """The ``--params auto`` set: selected, less the exactly confounded."""
-        return [n for n in self.selected if n not in self.confounded]
+        """The ``--params auto`` set: the sensitive coefficients that the trials can
+        tell apart (:attr:`suggested`, collinearity index <= :data:`COLLINEARITY_LIMIT`)."""
+        return [n for n in self.suggested if n not in self.confounded]
 
 
 def _normalised_jacobian(problem: FitProblem, x):

@@ -19,7 +19,7 @@ from .study import ConfigOpt, SchedulerOpt, SinceOpt, WorkersOpt, require, run_f
 def identify(
     ship: Optional[Path] = typer.Argument(None, metavar="SHIP", help="Ship definition YAML (the starting coefficients)."),
     trials: Optional[List[Path]] = typer.Argument(None, metavar="TRIAL...", help="Trial logs (CSV), fitted jointly."),
-    params: str = typer.Option("auto", "--params", help="auto (from the sensitivity step) or NAME,NAME,..."),
+    params: str = typer.Option("auto", "--params", help="auto (the sensitive coefficients the trials can tell apart, collinearity index <= 15) or NAME,NAME,..."),
     method: str = typer.Option("batch-lm", "--method", help="batch-lm | trf | lm | slsqp | bfgs"),
     objective: str = typer.Option("weighted", "--objective",
                                   help="weighted (all channels / noise) | position (eq. 10) | heading (eq. 12)"),

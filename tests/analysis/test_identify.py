@@ -126,6 +126,23 @@ def test_sensitivity_selects_rudder_terms_and_flags_confounding(trials):
     assert res.identifiability["suggested"]["collinearity_index"] <= 15
 
 
+def test_params_auto_fits_only_coefficients_the_trials_can_tell_apart(trials):
+    """--params auto: the sensitive coefficients, as many as stay identifiable
+    together (collinearity index <= 15) -- not every one above the threshold,
+    which lets the coefficients soak up an effect and costs a simulation each."""
+    from shipman.analysis.sensitivity import COLLINEARITY_LIMIT, _normalised_jacobian, identifiability
+    ship = load_ship(TANKER)
+    problem = FitProblem(ship, trials, model_coefficients(ship))
+    res = sensitivity(problem)
+    assert res.auto and set(res.auto) <= set(res.selected)
+    assert len(res.auto) < len(res.selected)
+    _, Jc = _normalised_jacobian(problem, problem.x_init)
+    cols = [res.names.index(n) for n in res.auto]
+    assert identifiability(Jc[:, cols], res.auto)["collinearity_index"] <= COLLINEARITY_LIMIT
+    # the most sensitive coefficient always comes first
+    assert res.auto[0] == res.selected[0]
+
+
 def test_cli_sensitivity_and_identify(tmp_path):
     p = subprocess.run([sys.executable, "-m", "shipman", "sensitivity", str(TANKER),
                         str(TRAN / "turning.csv"), "--out", str(tmp_path / "s")],
