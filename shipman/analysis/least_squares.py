@@ -351,9 +351,13 @@ def solve_lockstep(problem: FitProblem, tasks: list[Task], loss: str = "linear",
             plan.append((t, trials))
         if not plan:
             return tasks
-        requests = [Request(x, columns=t.columns, trials=t.trials) for t, trials in plan
+        # the trial steps without Jacobians (one member each), then the Jacobian only at
+        # the step each task keeps: the iterates are the same as with a Jacobian at every
+        # trial step, for n + 4 instead of 3 (n + 1) member simulations per iteration
+        requests = [Request(x, columns=None, trials=t.trials) for t, trials in plan
                     for _, x in trials]
         evs = iter(problem.evaluate(requests))
+        kept = []
         for t, trials in plan:
             t.iterations += 1
             best = None
@@ -361,17 +365,22 @@ def solve_lockstep(problem: FitProblem, tasks: list[Task], loss: str = "linear",
                 ev = next(evs)
                 c = robust_cost(ev.r, loss, f_scale)
                 if np.isfinite(c) and (best is None or c < best[0]):
-                    best = (c, lam, x, ev)
+                    best = (c, lam, x)
             if best is not None and best[0] < t.cost:
-                old = t.evaluation
-                t.cost, t.lam, t.x, t.evaluation = best[0], max(best[1], 1e-12), best[2], best[3]
-                _secant_update(problem, t, old, t.evaluation, loss, f_scale)
+                kept.append((t, best))
             else:
                 t.lam = t.lam * 1e3
                 if t.lam > 1e12:
                     t.done = True
                     t.success = True
                     t.message = "no damped step lowers the cost any further"
+        jacobians = problem.evaluate([Request(b[2], columns=t.columns, trials=t.trials)
+                                      for t, b in kept])
+        for (t, (c, lam, x)), ev in zip(kept, jacobians):
+            old = t.evaluation
+            t.cost, t.lam, t.x, t.evaluation = c, max(lam, 1e-12), x, ev
+            _secant_update(problem, t, old, t.evaluation, loss, f_scale)
+        for t, _ in plan:
             t.history.append({"iteration": t.iterations, "cost": t.cost})
             progress.iteration(t.iterations, t.max_iterations, t.cost,
                                f"{progress.current or 'fit'}{' ' + t.label if t.label else ''}")
