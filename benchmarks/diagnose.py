@@ -3,8 +3,9 @@
 Run:  python benchmarks/diagnose.py [--cases a,b] [--timeout S] [--baseline-rev REV] [--json FILE]
 
 Cases: every concealed-effect case of ``trials/concealed/`` (each with the
-coefficients its generator names, as the tests fit them; the six the budget was
-first set on come first), the README's main
+coefficients its generator names, as the tests fit them, or with ``--auto`` as a
+user runs it, ``--params auto``; the six the budget was first set on come
+first), the README's main
 job, and one real FRT-DS-ESSO turning run with the defaults and
 ``--from-execute`` (needs ``../shared/data``).  Each case runs the command
 line in a fresh process (``python -m shipman identify ... --quiet``) and the
@@ -44,9 +45,10 @@ FIRST_SIX = ("current_turning", "current_zigzag_latlon", "wind_logged", "shallow
 SINGLE_TRIAL_BUDGET = 15.0      # identify + diagnose of one concealed trial, 2 cores [s]
 
 
-def _concealed():
+def _concealed(auto=False):
     """Every case of trials/concealed/: ship, trials and the coefficients its generator
-    names (the benchmark reads the truth files for these; shipman never does)."""
+    names (the benchmark reads the truth files for these; shipman never does), or
+    with ``auto`` the defaults' ``--params auto``."""
     import yaml
     out = {}
     names = sorted(p.stem for p in (ROOT / "trials" / "concealed" / "truth").glob("*.yaml"))
@@ -55,21 +57,22 @@ def _concealed():
         t = yaml.safe_load((ROOT / "trials" / "concealed" / "truth" / f"{name}.yaml").read_text())
         files = [f"trials/concealed/{f}" for f in t.get("trials") or [f"{name}.csv"]]
         # several trials fitted jointly: the single-trial budget per trial
-        out[name] = ([f"ships/{t['ship']}", *files, "--params", t["params"]],
-                     SINGLE_TRIAL_BUDGET * len(files))
+        params = [] if auto else ["--params", t["params"]]
+        out[name] = ([f"ships/{t['ship']}", *files, *params],
+                     SINGLE_TRIAL_BUDGET * len(files), t["verdict"])
     return out
 
 
-def cases() -> dict:
+def cases(auto=False) -> dict:
     """case -> (arguments after ``identify``, budget [s])"""
-    out = _concealed()
+    out = _concealed(auto)
     out["readme_main_job"] = (["ships/esso_190k.yaml", "trials/concealed/current_zigzag_latlon.csv",
-                               "--params", "Yccd,Nccd,Nvr,Yuv"], 10.0)
+                               "--params", "Yccd,Nccd,Nvr,Yuv"], 10.0, "current")
     real = DATA / "turning" / "turn_14-Sep-2020_14_16_04.csv"
     if real.exists():
         out["frt_turn_14-Sep_14_16_04"] = (["ships/esso_osaka_model.yaml", str(real), "--columns",
                                             "trials/frt-ds-esso/columns.yaml", "--from-execute"],
-                                           30.0)
+                                           30.0, None)
     return out
 
 
@@ -142,16 +145,17 @@ def _rmsd(row) -> str:
     return f"{_fmt(co)} → {_fmt(fi)}"
 
 
-def print_results(results: dict, budgets: dict, label: str) -> None:
+def print_results(results: dict, budgets: dict, label: str, truth: dict) -> None:
     print(f"\n### {label}\n")
-    print("| case | wall [s] | CPU [s] | batched sims | member sims | verdict | estimate "
+    print("| case | wall [s] | CPU [s] | batched sims | member sims | truth | verdict | estimate "
           "| position RMSD coef-only → final [m] | wall / budget |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for name, row in results.items():
         wall = f"> {row['wall_s']:.0f} (stopped)" if row.get("timed_out") else f"{row['wall_s']:.1f}"
         ratio = row["wall_s"] / budgets[name]
         print(f"| {name} | {wall} | {row['cpu_s']:.1f} | {_fmt(row.get('simulations'))} "
-              f"| {_fmt(row.get('member_simulations'))} | {row.get('verdict') or row.get('error', '—')} "
+              f"| {_fmt(row.get('member_simulations'))} | {truth.get(name) or '—'} "
+              f"| {row.get('verdict') or row.get('error', '—')} "
               f"| {_estimate(row)} | {_rmsd(row)} | {ratio:.2f}{'+' if row.get('timed_out') else ''} |")
     names = []
     for row in results.values():
@@ -194,13 +198,17 @@ def main(argv=None):
     ap.add_argument("--timeout", type=float, default=1800.0, help="per case and code version [s]")
     ap.add_argument("--baseline-rev", help="also run every case with this git revision")
     ap.add_argument("--json", help="write the raw results to this file")
+    ap.add_argument("--auto", action="store_true",
+                    help="concealed cases with --params auto (a user's defaults), not the "
+                         "generator's coefficients")
     args = ap.parse_args(argv)
-    all_cases = cases()
+    all_cases = cases(args.auto)
     chosen = args.cases.split(",") if args.cases else list(all_cases)
     unknown = [c for c in chosen if c not in all_cases]
     if unknown:
         sys.exit(f"unknown case(s): {', '.join(unknown)} (known: {', '.join(all_cases)})")
     budgets = {c: all_cases[c][1] for c in chosen}
+    truth = {c: all_cases[c][2] for c in chosen}
     base_root = worktree(args.baseline_rev) if args.baseline_rev else None
     results, baseline = {}, {}
     warm = warm_up(ROOT)
@@ -218,11 +226,12 @@ def main(argv=None):
                            capture_output=True)
     head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
                           text=True).stdout.strip()
-    print(f"shipman diagnosis benchmark — {os.cpu_count()} cores, code at {head}; "
+    print(f"shipman diagnosis benchmark — {os.cpu_count()} cores, code at {head}, concealed "
+          f"cases with {'--params auto' if args.auto else 'the generator-named coefficients'}; "
           f"kernel warm-up (a replay, compiling the kernel if its cache is cold) {warm:.1f} s")
-    print_results(results, budgets, f"this checkout ({head})")
+    print_results(results, budgets, f"this checkout ({head})", truth)
     if baseline:
-        print_results(baseline, budgets, f"baseline {args.baseline_rev}")
+        print_results(baseline, budgets, f"baseline {args.baseline_rev}", truth)
         print(f"\n### speed-up against {args.baseline_rev} (same run)\n")
         print("| case | wall baseline / this | CPU baseline / this |")
         print("|---|---|---|")
