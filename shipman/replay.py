@@ -281,7 +281,14 @@ def _replay(ship, trials, member_trial, params, x0, environment, model, inputs, 
 
 
 def _interp_records(t, rec_t, A):
-    """Records ``A`` (b, n_rec, c) at times ``t`` (NaN after the last record)."""
+    """Records ``A`` (b, n_rec, c) at times ``t`` (NaN after the last record).
+
+    A sample within a microsecond after the last record is that record: a log's
+    relative times and the step grid round differently (30.000000000000014 s
+    against 29.999999999999996 s), and the window's last sample must not read
+    as a divergence."""
+    if rec_t.size and t.size:
+        t = np.where((t > rec_t[-1]) & (t <= rec_t[-1] + 1e-6), rec_t[-1], t)
     out = np.empty((A.shape[0], t.size, A.shape[2]))
     for a in range(A.shape[0]):
         for j in range(A.shape[2]):

@@ -39,6 +39,9 @@ def test_identified_model_predicts_held_out_turns_better(tmp_path):
     summary, path = identify_to_run(SHIP, train, params="Yv,Yr,Nv,Nr,R0", columns=COLUMNS,
                                     out=tmp_path / "id", per_trial=False, diagnose=False,
                                     from_execute=True, segment_s=30.0)
+    # every window of both logs is fitted (none read as a divergence at its last sample)
+    assert summary["dropped_trials"] == []
+    assert summary["segments"]["windows"] == len(summary["trials"]) > 2 * 8
     assert summary["rmsd"]["final"]["heading_deg"] < summary["rmsd"]["initial"]["heading_deg"]
     before = _heldout_rmsd(load_ship(SHIP), held)
     after = _heldout_rmsd(load_ship(path / "ship.identified.yaml"), held)

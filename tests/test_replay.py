@@ -87,3 +87,19 @@ def test_replay_batch_of_parameter_sets(tanker, tmp_path):
     rep = replay(tanker, read_trial(path), params=P)
     r = [rep.rmsd(i)["position_m"] for i in range(3)]
     assert r[0] < 1e-6 and r[1] > 1 and r[2] > 1
+
+
+def test_a_window_s_last_sample_is_not_a_divergence():
+    """A log's relative times and the step grid round differently: the sample a
+    hair after the last record is that record, not NaN (a 30-s window of a 10-Hz
+    log read as 'diverged at t = 30 s' and was dropped from the fit)."""
+    from shipman.replay import _interp_records
+    rec_t = 0.2 * np.arange(151)                 # 30.000000000000004 at the end
+    rec_t[-1] = 29.999999999999996
+    t = (117.9 + 0.1 * np.arange(301)) - 117.9     # 30.000000000000014 at the end
+    A = np.arange(151, dtype=float)[None, :, None]
+    out = _interp_records(t, rec_t, A)
+    assert np.isfinite(out).all()
+    assert out[0, -1, 0] == pytest.approx(150.0)
+    # beyond the rounding it is still no record
+    assert np.isnan(_interp_records(np.array([30.1]), rec_t, A)).all()
