@@ -206,6 +206,7 @@ def prepare_trials(trials, from_execute=False, segment_s=None):
                 if (tr.time <= b).sum() - (tr.time < a).sum() < 10:
                     continue
                 seg = tr.slice(a, b)
+                seg.meta["segment_of"] = tr.name
                 out.append(replace(seg, name=f"{tr.name}@{a - tr.time[0]:.0f}s"))
         else:
             out.append(tr)
@@ -325,7 +326,8 @@ def identify_to_run(ship_path, trial_paths, params="auto", method="batch-lm", ob
         "diagnosis": None if diag is None else diag.to_dict(),
         "per_trial_fits": per,
         "segments": None if not segment_s else {
-            "length_s": float(segment_s), "logs": len(trial_paths), "windows": len(trials)},
+            "length_s": float(segment_s), "logs": len(trial_paths), "windows": len(trials),
+            "window_of": {t.name: t.meta.get("segment_of", t.name) for t in trials}},
         "dropped_trials": dropped,
         "status": "ok" if final_res.success and not dropped else (
             "not_converged" if not final_res.success else "trials_dropped"),

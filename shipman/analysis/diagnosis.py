@@ -107,8 +107,10 @@ def locate(problem: FitProblem, ev, k_sigma: float = 3.0) -> list[dict]:
             for a, b in _runs(bad):
                 if b - a < w:
                     continue
-                out.append({"trial": td.name, "channel": ch, "start_s": float(t[a]),
-                            "end_s": float(t[b - 1]),
+                # in log time, as fit.csv's time_s (a log trimmed to its execute or cut
+                # into windows does not start at zero)
+                out.append({"trial": td.name, "channel": ch, "start_s": float(tr.time[a]),
+                            "end_s": float(tr.time[b - 1]),
                             "signature": _signature(tr, S, a, b, ch)})
     return out
 
@@ -789,7 +791,7 @@ def explain(name, p, s, before, after, ship, trial_names=()) -> str:
                 f"{_pm(p['speed_mps'], s['speed_mps'], '{:.3f}')} m/s set "
                 f"{_pm(p['set_deg'], s['set_deg'], '{:.1f}')} deg reduces {pos} and {hdg}.")
     if name == "tidal_current":
-        spans = sorted({k.split("@")[1] for k in p if "@" in k}) or [""]
+        spans = sorted({k.split("@", 1)[1] for k in p if "@" in k}) or [""]
         texts = []
         for tn in spans:
             sfx = f"@{tn}" if tn else ""

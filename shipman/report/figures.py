@@ -516,6 +516,15 @@ def _rudder_panel(ax, t, rudder_deg):
     ax.grid(True, color="#e0e0e0", lw=0.6)
 
 
+def _unwrap_deg(a: np.ndarray) -> np.ndarray:
+    """Headings [deg] unwrapped over their finite samples; NaN (the gap between the
+    windows of a segmented log) stays NaN instead of spreading to the rest."""
+    a = np.asarray(a, float).copy()
+    ok = np.isfinite(a)
+    a[ok] = np.unwrap(a[ok], period=360.0)
+    return a
+
+
 def fit_track_figure(frame, *, title: str, variants: Sequence[str],
                      spans: Sequence[tuple[float, float]] = (), t_execute: float | None = None,
                      manoeuvre: str = "", position_jumps: Sequence[Mapping] = (),
@@ -538,7 +547,7 @@ def fit_track_figure(frame, *, title: str, variants: Sequence[str],
     axt.plot(ym, xm, **_measured_style(ms, 2.6))
     axt.plot(ym[0], xm[0], marker="o", mfc="white", mec="black", ms=8, ls="none", zorder=7,
              label="start")
-    hm = np.unwrap(frame["heading_deg"].to_numpy(float), period=360)
+    hm = _unwrap_deg(frame["heading_deg"].to_numpy(float))
     h0 = float(hm[np.flatnonzero(np.isfinite(hm))[0]]) if np.isfinite(hm).any() else 0.0
     axh.plot(t, hm - h0, **_measured_style(ms, 2.6))
     if "speed_mps" in frame:
@@ -547,8 +556,10 @@ def fit_track_figure(frame, *, title: str, variants: Sequence[str],
         st = _style_args(variant_style(tag, k))
         axt.plot(frame[f"y_{tag}_m"], frame[f"x_{tag}_m"], **st)
         if f"heading_{tag}_deg" in frame:
-            hv = np.unwrap(frame[f"heading_{tag}_deg"].to_numpy(float), period=360)
-            hv = hv - 360.0 * np.round((hv[0] - h0) / 360.0) if hv.size else hv   # same turn as measured
+            hv = _unwrap_deg(frame[f"heading_{tag}_deg"].to_numpy(float))
+            first = np.flatnonzero(np.isfinite(hv))
+            if first.size:          # the same turn as measured
+                hv = hv - 360.0 * np.round((hv[first[0]] - h0) / 360.0)
             axh.plot(t, hv - h0, **st)
         if f"speed_{tag}_mps" in frame:
             axs.plot(t, frame[f"speed_{tag}_mps"], **st)

@@ -249,13 +249,34 @@ def _ship_file_particulars(run: Run) -> tuple[dict, str]:
         return {}, f"ship file {f} no longer loads ({err})"
 
 
+def window_logs(run: Run) -> dict:
+    """``{window name: its log's name}`` of a segmented identification (empty otherwise)."""
+    return dict(((run.summary.get("segments") or {}).get("window_of")) or {})
+
+
 def fit_frames(run: Run) -> dict:
-    """``{trial name: its rows of fit.csv}``, in the table's order."""
+    """``{trial name: its rows of fit.csv}``, in the table's order.  The windows of a
+    segmented log are one trial: their rows come as one frame under the log's name,
+    a row of NaN between windows (each window is replayed from its own start)."""
     fit = run.tables["fit"]
-    if "trial" in fit.columns:
-        return {str(k): g.reset_index(drop=True) for k, g in fit.groupby("trial", sort=False)}
-    name = (run.summary.get("trial") or {}).get("name") or "trial"
-    return {name: fit}
+    if "trial" not in fit.columns:
+        name = (run.summary.get("trial") or {}).get("name") or "trial"
+        return {name: fit}
+    frames = {str(k): g.reset_index(drop=True) for k, g in fit.groupby("trial", sort=False)}
+    of = window_logs(run)
+    if not of:
+        return frames
+    merged: dict = {}
+    for name, fr in frames.items():
+        merged.setdefault(of.get(name, name), []).append(fr)
+    out = {}
+    for log, parts in merged.items():
+        gap = pd.DataFrame({c: [np.nan] for c in parts[0].columns})
+        rows = [p for fr in parts for p in (fr, gap)][:-1]
+        frame = pd.concat(rows, ignore_index=True)
+        frame["trial"] = log
+        out[log] = frame
+    return out
 
 
 #: the order model variants are drawn in
@@ -286,12 +307,19 @@ def trial_records(run: Run) -> dict:
         return {tr.get("name") or "trial": rec}
     out = {}
     noise = (s.get("fit") or {}).get("noise_sigma") or {}
+    of = window_logs(run)
     for t in s.get("trials") or []:
         if isinstance(t, dict):
             rec = {k: t[k] for k in keys if k in t}
             if noise.get(t.get("name")):
                 rec["noise_sigma"] = noise[t["name"]]
-            out[str(t.get("name"))] = rec
+            log = of.get(str(t.get("name")), str(t.get("name")))
+            if log in out:      # a later window of a segmented log: its glitches join
+                for k in ("position_jumps", "heading_jumps"):
+                    if k in rec:
+                        out[log][k] = list(out[log].get(k) or []) + list(rec[k])
+            else:
+                out[log] = rec
     return out
 
 

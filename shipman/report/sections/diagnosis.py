@@ -15,15 +15,19 @@ from ..summary_md import label_unit, md_table
 from .common import Section, f, g, slug, trial_events
 
 
-def mismatch_spans(diag) -> dict:
-    """Per trial the ``(start_s, end_s, channel)`` windows where the residual left the noise."""
+def mismatch_spans(diag, windows=None) -> dict:
+    """Per trial the ``(start_s, end_s, channel)`` windows where the residual left the
+    noise; ``windows``: ``{window: log}`` of a segmented run, whose windows are
+    shaded on their log's figures (the times are log times)."""
+    windows = windows or {}
     out: dict = {}
     for mm in (diag or {}).get("mismatch") or []:
         try:
             a, b = float(mm["start_s"]), float(mm["end_s"])
         except (KeyError, TypeError, ValueError):
             continue
-        out.setdefault(str(mm.get("trial")), []).append((a, b, str(mm.get("channel", "all"))))
+        name = str(mm.get("trial"))
+        out.setdefault(windows.get(name, name), []).append((a, b, str(mm.get("channel", "all"))))
     return out
 
 

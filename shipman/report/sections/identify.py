@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from .. import figures as F
-from ..load import Run, fit_frames
+from ..load import Run, fit_frames, window_logs
 from ..summary_md import AT_BOUND_NOTE, at_bound_names, fmt_at_bound, md_table
 from .common import Section, f, fit_figures, g, run_header
 from .diagnosis import diagnosis_block, mismatch_spans
@@ -113,7 +113,7 @@ def identify_section(run: Run, index: int) -> Section:
         sec.add(_fit_line(fit), "")
     _agreement(sec, s)
     diag = s.get("diagnosis")
-    spans = mismatch_spans(diag)
+    spans = mismatch_spans(diag, window_logs(run))
     if diag:
         diagnosis_block(sec, run, pre, diag, fit_frames(run), spans)
     sec.add("### Measured vs simulated", "")
