@@ -61,6 +61,7 @@ class Progress:
         self._mark = _now()
         self._t0 = self._mark[0]
         self._cpu0 = self._mark[1]
+        self._paces: dict[str, tuple[int, float]] = {}     # label -> (iteration, elapsed)
 
     # --- recording -------------------------------------------------------------------
     def _charge(self) -> None:
@@ -92,9 +93,10 @@ class Progress:
     def elapsed(self) -> float:
         return time.perf_counter() - self._t0
 
-    def say(self, text: str) -> None:
+    def say(self, text: str, at: float | None = None) -> None:
+        """A line stamped with the time elapsed (``at``, or now)."""
         if self.emit is not None:
-            self.emit(f"[{self.elapsed():6.1f} s] {text}")
+            self.emit(f"[{self.elapsed() if at is None else at:6.1f} s] {text}")
 
     def iteration(self, i: int, limit: int | None, cost: float, what: str = "") -> None:
         """One optimiser step: ``i`` of at most ``limit``, objective ``cost``."""
@@ -102,7 +104,16 @@ class Progress:
             return
         of = f"/{limit}" if limit else ""
         label = what or self.current or "fit"
-        self.say(f"{label}: iteration {i}{of}, objective {cost:.6g}")
+        now = self.elapsed()
+        first = self._paces.get(label)
+        if first is None or i <= first[0]:
+            self._paces[label] = first = (i, now)
+        left = ""
+        if limit and i > first[0] and limit > i:
+            # at the pace so far: a bound, since a fit usually converges before its limit
+            pace = (now - first[1]) / (i - first[0])
+            left = f" (at most ~{pace * (limit - i):.0f} s more at this pace)"
+        self.say(f"{label}: iteration {i}{of}, objective {cost:.6g}{left}", at=now)
 
     # --- the account -------------------------------------------------------------------
     def records(self) -> list[dict]:
