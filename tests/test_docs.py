@@ -286,7 +286,7 @@ def trial_contract_names() -> tuple[set[str], set[str]]:
     from shipman.io.trial.contract import CANONICAL, UNITS
 
     keys = set()
-    for attr in ("_OPTION_DEFAULTS", "_TOP_KEYS", "_ENTRY_KEYS", "_TRIAL_KEYS"):
+    for attr in ("OPTION_DEFAULTS", "_TOP_KEYS", "_ENTRY_KEYS", "_TRIAL_KEYS"):
         keys |= set(getattr(C, attr, ()))
     for env, sub in getattr(C, "_ENV_KEYS", {}).items():
         keys |= {env} | set(sub)

@@ -123,8 +123,8 @@ def read_programme(path, mode: str = "hold") -> ProgrammeTable:
         problems.append(f"{_rows_text(rows[neg])}, column 'time_s': {t[neg][0]:g} s is "
                         f"negative; programme times count from the execute (>= 0 s)")
     if t.size >= 2:
-        from .trial.read import _time_problems
-        problems += _time_problems(t, rows)
+        from .trial.read import time_problems
+        problems += time_problems(t, rows)
     if problems:
         raise InputError(problems=problems, source=src)
     n = cols.get("rpm")
@@ -148,8 +148,8 @@ def _column_problems(names) -> list[str]:
 
 def _programme_csv(path):
     """CSV -> ({column: values}, row numbers), with the trial reader's table checks."""
-    from .trial.columns import _OPTION_DEFAULTS
-    from .trial.read import _column_numbers, _decode, _split_table
+    from .trial.columns import OPTION_DEFAULTS
+    from .trial.read import column_numbers, decode_text, split_table
 
     src = str(path)
     if not path.exists():
@@ -160,14 +160,14 @@ def _programme_csv(path):
     if not raw.strip():
         raise InputError("file is empty; expected a header time_s,rudder_deg[,rpm] and one "
                          "row per command", source=src)
-    opts = dict(_OPTION_DEFAULTS, comment="#")
-    table = _split_table(_decode(raw, opts["encoding"], src), opts, path)
+    opts = dict(OPTION_DEFAULTS, comment="#")
+    table = split_table(decode_text(raw, opts["encoding"], src), opts, path)
     problems = _column_problems(table.headers)
     if problems:
         raise InputError(problems=problems, source=src)
     cols = {}
     for c in table.headers:
-        num = _column_numbers(table.cells[c], c, c, table.rownum, opts["decimal"], problems)
+        num = column_numbers(table.cells[c], c, c, table.rownum, opts["decimal"], problems)
         if num is not None:
             nan = np.isnan(num)
             if nan.any():

@@ -72,9 +72,9 @@ from .contract import CANONICAL, FRAMES, UNITS, norm_unit
 
 __all__ = ["validate_column_map", "load_column_map", "find_sidecar", "resolve_column_map"]
 
-_OPTION_DEFAULTS = {"delimiter": ",", "decimal": ".", "encoding": "utf-8", "skip_rows": 0,
+OPTION_DEFAULTS = {"delimiter": ",", "decimal": ".", "encoding": "utf-8", "skip_rows": 0,
                     "comment": None, "skip_empty_rows": True}
-_TOP_KEYS = set(_OPTION_DEFAULTS) | {"columns", "trial", "notes", "description"}
+_TOP_KEYS = set(OPTION_DEFAULTS) | {"columns", "trial", "notes", "description"}
 _ENTRY_KEYS = ("column", "unit", "sign", "offset", "frame", "note")
 _TRIAL_KEYS = ("ship", "manoeuvre", "depth_m", "environment", "date", "location", "notes")
 _ENV_KEYS = {"current": {"speed_mps": "speed", "set_deg": "direction"},
@@ -276,7 +276,7 @@ def _collect_entries(data: Mapping, problems: list[str]) -> dict[str, tuple[str,
 
 def _validate_options(data: Mapping, problems: list[str]) -> dict:
     """The reading options (delimiter, decimal, encoding, ...) over their defaults."""
-    options = dict(_OPTION_DEFAULTS)
+    options = dict(OPTION_DEFAULTS)
     if "delimiter" in data:
         d = data["delimiter"]
         named = {"tab": "\t", "\\t": "\t", "whitespace": "whitespace", "space": " ",

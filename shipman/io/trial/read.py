@@ -9,13 +9,13 @@ plausibility warnings of :mod:`.checks`.
 It is a pipeline of small steps, each raising one
 :class:`~shipman.errors.InputError` that lists every problem it found:
 
-1. decode the bytes (:func:`_decode`: empty, binary, UTF-16, wrong encoding);
-2. split the header from the rows (:func:`_split_table`: comment and preamble
+1. decode the bytes (:func:`decode_text`: empty, binary, UTF-16, wrong encoding);
+2. split the header from the rows (:func:`split_table`: comment and preamble
    lines, wrong delimiter, duplicated names, ragged rows, empty rows);
 3. find the contract columns among the headers (:func:`_find_columns`);
 4. turn the cells into numbers (:func:`_numbers`: text in a numeric column,
    an empty cell in a required one) and convert units (:func:`_convert`);
-5. check the values (:func:`_time_problems`, :func:`_range_problems`);
+5. check the values (:func:`time_problems`, :func:`_range_problems`);
 6. build the SI channels, the warnings (:func:`.checks.plausibility`) and
    ``Trial.meta`` (:func:`_meta`).
 
@@ -133,12 +133,12 @@ def read_trial(path, columns: str | Path | Mapping | None = None) -> Trial:
         raise InputError(f"{path} is a directory, expected a trial CSV file")
     cmap, warnings = resolve_column_map(path, columns)
     opts = cmap["options"]
-    table = _split_table(_decode(path.read_bytes(), opts["encoding"], src), opts, path)
+    table = split_table(decode_text(path.read_bytes(), opts["encoding"], src), opts, path)
     cols = _find_columns(cmap, table.headers, path)
     warnings += cols.warnings
     values, time_origin = _numbers(cols, table, opts["decimal"], src)
     conv = {c: _convert(c, v, cols.used[c]) for c, v in values.items()}
-    problems = _time_problems(conv["time_s"], table.rownum) + _range_problems(conv, cols,
+    problems = time_problems(conv["time_s"], table.rownum) + _range_problems(conv, cols,
                                                                               table.rownum)
     if problems:
         raise InputError(problems=problems, source=src)
@@ -167,7 +167,7 @@ def read_trial(path, columns: str | Path | Mapping | None = None) -> Trial:
 # bytes -> text -> header and rows
 # ---------------------------------------------------------------------------
 
-def _decode(raw: bytes, encoding: str, src: str) -> str:
+def decode_text(raw: bytes, encoding: str, src: str) -> str:
     if len(raw.strip()) == 0:
         raise InputError("file is empty; expected a CSV trial log with a header row "
                          "(time_s, x_m, y_m, heading_deg, rudder_deg, rpm, ...)", source=src)
@@ -199,7 +199,7 @@ def _decode(raw: bytes, encoding: str, src: str) -> str:
                          f"encoding: latin-1 or cp1252) in the column map", source=src)
 
 
-def _split_table(text: str, opts: dict, path: Path) -> _Table:
+def split_table(text: str, opts: dict, path: Path) -> _Table:
     """Text -> the header and the data rows (as cell text)."""
     src = str(path)
     lines, comment_at = _lines(text, opts)
@@ -475,7 +475,7 @@ def _numbers(cols: _Columns, table: _Table, decimal: str, src: str) -> tuple[dic
             if got is not None:
                 values[canon], time_origin = got
             continue
-        num = _column_numbers(table.cells[col], canon, col, table.rownum, decimal, problems)
+        num = column_numbers(table.cells[col], canon, col, table.rownum, decimal, problems)
         if num is not None:
             values[canon] = num
     if problems:
@@ -492,7 +492,7 @@ def _numbers(cols: _Columns, table: _Table, decimal: str, src: str) -> tuple[dic
     return values, time_origin
 
 
-def _column_numbers(cells: np.ndarray, canon: str, col: str, rownum: np.ndarray, decimal: str,
+def column_numbers(cells: np.ndarray, canon: str, col: str, rownum: np.ndarray, decimal: str,
                     problems: list[str]) -> np.ndarray | None:
     """One column's cells as numbers (NaN where empty); None and a problem if a cell
     holds text or an infinite value."""
@@ -568,7 +568,7 @@ def _convert(canon: str, raw: np.ndarray, entry: dict) -> np.ndarray:
 # value checks (errors)
 # ---------------------------------------------------------------------------
 
-def _time_problems(t: np.ndarray, rownum: np.ndarray) -> list[str]:
+def time_problems(t: np.ndarray, rownum: np.ndarray) -> list[str]:
     """Time must increase strictly, over at least two samples."""
     problems = []
     dt = np.diff(t)
