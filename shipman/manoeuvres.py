@@ -54,13 +54,13 @@ from .engine import Actuators, SimResult, default_dt, simulate
 from . import programs as prog
 from .analysis.measures import DEAD_IN_WATER_MPS
 from .errors import InputError
+from .units import KNOT
 from .models import IN, IPSI, IU, N_STATES, get_model
 
 KINDS = ("turning", "initial_turning", "zigzag", "pullout", "spiral", "reverse_spiral",
          "stopping", "straight")
 #: the kind of a run driven by a user's programme (``--program FILE``), not a --manoeuvre
 PROGRAM = "program"
-KN = 1852.0 / 3600.0
 #: default astern propeller speed of a stopping manoeuvre: -ASTERN_FRACTION x |approach rpm|
 ASTERN_FRACTION = 0.8
 #: default rudder angle [deg] of the manoeuvres that turn (straight running: 0)
@@ -194,7 +194,7 @@ def approach_condition(ship, model, P, rpm=None, speed_kn=None, depth_m=None):
         n = rpm / 60.0
         u = model.surge_equilibrium(n, P, depth, u_guess=V)
         return n, u
-    target = speed_kn * KN
+    target = speed_kn * KNOT
     from scipy.optimize import brentq
 
     nominal = float(ship.particulars.get("nominal_rpm", 60.0)) / 60.0
@@ -294,7 +294,7 @@ def run_manoeuvre(ship, m: Manoeuvre, environment=None, params=None,
     res = simulate(model, P, x0, program, duration, dt, act, environment=environment,
                    record_every=record_every, record_half_steps=record_half_steps)
     res.info.update(integrator="rk4", dt_s=dt)
-    approach = {"rpm": n0 * 60.0, "speed_mps": u0, "speed_kn": u0 / KN,
+    approach = {"rpm": n0 * 60.0, "speed_mps": u0, "speed_kn": u0 / KNOT,
                 "heading_deg": m.heading_deg, "depth_m": m.depth_m}
     run = ManoeuvreRun(manoeuvre=m, result=res, approach=approach, schedule=schedule)
     if m.kind in ("straight", PROGRAM):

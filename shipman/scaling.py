@@ -84,6 +84,7 @@ import math
 from dataclasses import replace
 
 from .errors import InputError
+from .units import KNOT
 from .physics import estimation as est
 from .validation import WATER_DENSITY
 
@@ -174,7 +175,7 @@ def reynolds_conditions(ship, scale, speed_kn, rho_ship=1025.0, ks_m=HULL_ROUGHN
     CB = float(ship.particulars.get("CB", vol / (L * B * d)))
     nu_m = est.NU_FRESH if ship.rho < 1010.0 else est.NU_SEA
     nu_s = est.NU_FRESH if rho_ship < 1010.0 else est.NU_SEA
-    U_s = float(speed_kn) * 1852.0 / 3600.0
+    U_s = float(speed_kn) * KNOT
     U_m = U_s / math.sqrt(scale)
     L_s = L * scale
     return {"speed_ship_kn": float(speed_kn), "speed_ship_mps": U_s, "speed_model_mps": U_m,
@@ -312,7 +313,7 @@ def froude_scale(ship, scale: float, rho_ship: float = 1025.0, corrections=DEFAU
     sq = math.sqrt(lam)
     if speed_kn is None:
         v = ship.particulars.get("design_speed_kn")
-        speed_kn = float(v) * sq if v else 0.12 * math.sqrt(9.81 * ship.L * lam) * 3600.0 / 1852.0
+        speed_kn = float(v) * sq if v else 0.12 * math.sqrt(9.81 * ship.L * lam) / KNOT
     if not (isinstance(speed_kn, (int, float)) and math.isfinite(speed_kn) and speed_kn > 0):
         raise InputError(f"--speed-kn: must be > 0, got {speed_kn}")
 

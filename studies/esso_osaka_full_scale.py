@@ -57,7 +57,8 @@ sys.path.insert(0, str(ROOT))
 
 from shipman.analysis.measures import turning_measures  # noqa: E402
 from shipman.io.ship import load_ship, write_new_ship  # noqa: E402
-from shipman.manoeuvres import KN, Manoeuvre, approach_condition, run_manoeuvre  # noqa: E402
+from shipman.manoeuvres import Manoeuvre, approach_condition, run_manoeuvre  # noqa: E402
+from shipman.units import KNOT as KN  # noqa: E402
 from shipman.models import get_model  # noqa: E402
 from shipman.physics import estimation as est  # noqa: E402
 from shipman.physics import propeller, rudder  # noqa: E402

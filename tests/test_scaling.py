@@ -13,7 +13,8 @@ import yaml
 
 from shipman.errors import InputError
 from shipman.io.ship import load_ship, ship_from_dict
-from shipman.manoeuvres import KN, Manoeuvre, run_manoeuvre
+from shipman.manoeuvres import Manoeuvre, run_manoeuvre
+from shipman.units import KNOT as KN
 from shipman.scaling import (CORRECTIONS, friction_coefficient, froude_scale, full_scale_wake,
                              parse_corrections, reynolds_conditions, roughness_allowance)
 

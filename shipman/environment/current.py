@@ -42,14 +42,15 @@ Three effects:
 
 from __future__ import annotations
 
-import math
 from typing import Mapping
 
 import numpy as np
 
 from ..errors import InputError
+from ..units import KNOT
 from ..validation import check_keys, get_number, is_number, number_list
 from . import Effect, GridCurrent, register_effect
+from .grammar import speed_at
 
 M2_PERIOD_S = 12.4206012 * 3600.0
 
@@ -146,7 +147,6 @@ class Current(Effect):
 
     @classmethod
     def from_config(cls, config, path):
-        from .spec import parse_current_text
         if isinstance(config, str):
             return parse_current_text(config, path)
         if not isinstance(config, Mapping):
@@ -160,7 +160,7 @@ class Current(Effect):
         if "speed_mps" in config and "speed_kn" in config:
             problems.append(f"{path}: give speed_mps or speed_kn, not both")
         speed = get_number(config, "speed_kn", path, problems, lo=0.0, required=False)
-        speed = speed * 1852.0 / 3600.0 if speed is not None else \
+        speed = speed * KNOT if speed is not None else \
             get_number(config, "speed_mps", path, problems, lo=0.0)
         sset = get_number(config, "set_deg", path, problems, lo=0.0, hi=360.0)
         if config.get("type") not in (None, "uniform", "constant"):
@@ -172,7 +172,6 @@ class Current(Effect):
 
     @classmethod
     def from_flag(cls, text, flag):
-        from .spec import parse_current_text
         return parse_current_text(text, flag)
 
 
@@ -413,3 +412,11 @@ class LinearCurrent(Effect):
         if problems:
             raise InputError(problems=problems)
         return cls(**vals)
+
+
+def parse_current_text(text: str, flag: str = "--current"):
+    """``SPEED[UNIT]@SET`` -> :class:`~shipman.environment.current.Current`."""
+    if isinstance(text, str) and "," in text:
+        raise InputError(f"{flag}: takes no options, expected SPEED@SET (e.g. 0.5@070), got {text!r}")
+    speed, sset = speed_at(text, flag, "SET", "0.5@070 (0.5 m/s towards 070 deg)")
+    return Current(speed_mps=speed, set_deg=sset)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..models.base import IPSI
+from ..state import IPSI
 from . import Effect, register_effect
 
 

@@ -119,9 +119,11 @@ from typing import Mapping
 import numpy as np
 
 from ..errors import InputError
-from ..models.base import IPSI, IU
+from ..state import IPSI, IU
 from ..physics import added_resistance as aw
+from ..validation import check_keys, get_number, text_number
 from . import Effect, register_effect
+from .grammar import flag_options
 
 G = 9.81
 
@@ -734,12 +736,114 @@ class Waves(Effect):
 
     @classmethod
     def from_config(cls, config, path):
-        from .spec import parse_waves_mapping, parse_waves_text
         if isinstance(config, str):
             return parse_waves_text(config, path)
         return parse_waves_mapping(config, path)
 
     @classmethod
     def from_flag(cls, text, flag):
-        from .spec import parse_waves_text
         return parse_waves_text(text, flag)
+
+
+_WAVE_FLAG_KEYS = ("h", "hs", "t", "tp", "lambda", "wavelength", "from", "spectrum", "gamma",
+                   "method", "scale")
+
+
+def parse_waves_text(text: str, flag: str = "--waves"):
+    """``H=3,T=9,from=000`` (and the irregular form) -> :class:`~shipman.environment.waves.Waves`."""
+    if not isinstance(text, str) or not text.strip():
+        raise InputError(f"{flag}: expected key=value pairs, e.g. H=3,T=9,from=000")
+    opts, problems = flag_options(text, flag)
+    for k in opts:
+        if k not in _WAVE_FLAG_KEYS:
+            problems.append(f"{flag}: unknown key {k!r} (known: H, Hs, T, Tp, lambda, from, "
+                            "spectrum, gamma, method, scale)")
+    cfg: dict = {}
+    num = {"h": ("height_m", 0.0, True), "hs": ("height_m", 0.0, True),
+           "t": ("period_s", 0.0, True), "tp": ("peak_period_s", 0.0, True),
+           "lambda": ("wavelength_m", 0.0, True), "wavelength": ("wavelength_m", 0.0, True),
+           "from": ("from_deg", None, False), "gamma": ("gamma", 1.0, False),
+           "scale": ("scale", 0.0, False)}
+    for k, v in opts.items():
+        if k in num:
+            key, lo, lo_open = num[k]
+            f = text_number(v, f"{flag}: {k}", problems, lo=lo, lo_open=lo_open,
+                            hi=360.0 if k == "from" else None)
+            if k == "from" and f is not None and f < 0:
+                problems.append(f"{flag}: from must be in [0, 360] deg, got {v}")
+                f = None
+            if f is not None:
+                if key in cfg:
+                    problems.append(f"{flag}: give one of H/Hs, T/Tp, lambda/wavelength")
+                cfg[key] = f
+        elif k in ("spectrum", "method"):
+            cfg[k] = v.lower()
+    if "h" in opts and "hs" in opts:
+        problems.append(f"{flag}: give H (regular) or Hs (irregular), not both")
+    irregular = "hs" in opts or "tp" in opts or cfg.get("spectrum") not in (None, "regular")
+    if cfg.get("spectrum") == "regular":
+        cfg.pop("spectrum")
+    if irregular:
+        cfg.setdefault("spectrum", "jonswap")
+        if "period_s" in cfg and "peak_period_s" not in cfg:
+            cfg["peak_period_s"] = cfg.pop("period_s")
+    if problems:
+        raise InputError(problems=problems)
+    return parse_waves_mapping(cfg, flag, flag_style=True)
+
+
+_WAVE_KEYS = ("height_m", "period_s", "wavelength_m", "from_deg", "spectrum", "peak_period_s",
+              "gamma", "method", "scale")
+
+
+def parse_waves_mapping(config: Mapping, path: str = "environment.waves", flag_style=False):
+    """Mapping -> :class:`~shipman.environment.waves.Waves` (keys in the module docstring)."""
+    if not isinstance(config, Mapping):
+        raise InputError(f"{path}: expected a mapping (height_m:, period_s:, from_deg:) or text "
+                         "H=3,T=9,from=000")
+    problems: list[str] = []
+    sep = ": " if flag_style else "."
+
+    def name(k):
+        return {"height_m": "H", "period_s": "T", "wavelength_m": "lambda", "from_deg": "from",
+                "peak_period_s": "Tp"}.get(k, k) if flag_style else k
+
+    if not flag_style:
+        check_keys(config, _WAVE_KEYS, path, problems)
+    H = get_number(config, "height_m", path, problems, lo=0.0, required=False)
+    if "height_m" not in config:
+        problems.append(f"{path}{sep}{name('height_m')}: missing (wave height [m])")
+    frm = get_number(config, "from_deg", path, problems, lo=0.0, hi=360.0, required=False)
+    spectrum = config.get("spectrum")
+    if spectrum is not None and spectrum not in SPECTRA:
+        problems.append(f"{path}{sep}spectrum: {spectrum!r} is not one of {', '.join(SPECTRA)}")
+    method = config.get("method")
+    if method is not None and method not in ("table", "asymptotic", "semi-empirical"):
+        problems.append(f"{path}{sep}method: {method!r} is not table or asymptotic or "
+                        "semi-empirical")
+    T = get_number(config, "period_s", path, problems, lo=0.0, lo_open=True, required=False)
+    lam = get_number(config, "wavelength_m", path, problems, lo=0.0, lo_open=True, required=False)
+    Tp = get_number(config, "peak_period_s", path, problems, lo=0.0, lo_open=True, required=False)
+    gamma = get_number(config, "gamma", path, problems, lo=1.0, required=False)
+    scale = get_number(config, "scale", path, problems, lo=0.0, required=False)
+    if spectrum is None:
+        if T is None and lam is None and "period_s" not in config and "wavelength_m" not in config:
+            problems.append(f"{path}{sep}{name('period_s')}: missing (regular waves need the period "
+                            f"{name('period_s')} or the wave length {name('wavelength_m')})")
+        if T is not None and lam is not None:
+            problems.append(f"{path}: give the period or the wave length, not both")
+        if Tp is not None:
+            problems.append(f"{path}{sep}{name('peak_period_s')}: a peak period needs a spectrum "
+                            "(jonswap or ittc)")
+    else:
+        if Tp is None and "peak_period_s" not in config:
+            problems.append(f"{path}{sep}{name('peak_period_s')}: missing (an irregular sea needs "
+                            "the peak period)")
+        if lam is not None or T is not None:
+            problems.append(f"{path}: an irregular sea takes the peak period, not "
+                            f"{name('period_s')}/{name('wavelength_m')}")
+    if problems:
+        raise InputError(problems=problems)
+    return Waves(H, 0.0 if frm is None else frm, period_s=T, wavelength_m=lam, spectrum=spectrum,
+                 peak_period_s=Tp, gamma=3.3 if gamma is None else gamma, method=method,
+                 scale=1.0 if scale is None else scale)

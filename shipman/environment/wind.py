@@ -87,16 +87,18 @@ Fossen, T. I. (2021). Handbook of Marine Craft Hydrodynamics and Motion Control,
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field
 from typing import Mapping
 
 import numpy as np
 
 from ..errors import InputError
-from ..models.base import IPSI, IU, IV
+from ..state import IPSI, IU, IV
+from ..units import KNOT
 from ..kinematics import earth_to_body, ground_velocity
-from ..validation import check_keys, get_number
+from ..validation import check_keys, get_number, text_number
 from . import Effect, PreparedEffect, register_effect
+from .grammar import flag_options, speed_at
 
 RHO_AIR = 1.224  # [kg/m^3], 20 C
 
@@ -518,7 +520,6 @@ class Wind(_WindBase):
 
     @classmethod
     def from_config(cls, config, path):
-        from .spec import parse_wind_text
         if isinstance(config, str):
             return parse_wind_text(config, path)
         if not isinstance(config, Mapping):
@@ -529,7 +530,7 @@ class Wind(_WindBase):
         if "speed_mps" in config and "speed_kn" in config:
             problems.append(f"{path}: give speed_mps or speed_kn, not both")
         kn = get_number(config, "speed_kn", path, problems, lo=0.0, required=False)
-        speed = kn * 1852.0 / 3600.0 if kn is not None else \
+        speed = kn * KNOT if kn is not None else \
             get_number(config, "speed_mps", path, problems, lo=0.0)
         frm = get_number(config, "from_deg", path, problems, lo=0.0, hi=360.0)
         scale = get_number(config, "scale", path, problems, lo=0.0, required=False)
@@ -540,7 +541,6 @@ class Wind(_WindBase):
 
     @classmethod
     def from_flag(cls, text, flag):
-        from .spec import parse_wind_text
         return parse_wind_text(text, flag)
 
 
@@ -858,3 +858,37 @@ class _TabulatedMemberWind(PreparedEffect):
         if self.any_apparent:
             out = np.where(self.apparent[:, None], self.loads[k] * scale[..., None], out)
         return out
+
+
+def parse_wind_text(text: str, flag: str = "--wind"):
+    """``SPEED[UNIT]@FROM[,coef=...,type=...,scale=...]`` -> :class:`~shipman.environment.wind.Wind`."""
+    head = text.split(",")[0].strip().lower() if isinstance(text, str) else ""
+    logged = head in ("logged", "logged:true", "logged:relative")
+    if not logged:
+        speed, frm = speed_at(text, flag, "FROM", "15@300 (15 m/s from 300 deg), or logged")
+    rest = text.split(",", 1)[1] if "," in text else ""
+    opts, problems = flag_options(rest, flag)
+    windage = {}
+    scale = 1.0
+    for k, v in opts.items():
+        if k in ("coef", "coefficients"):
+            if v.lower() not in ("blendermann", "isherwood"):
+                problems.append(f"{flag}: coef={v!r} is not blendermann or isherwood")
+            else:
+                windage["coefficients"] = v.lower()
+        elif k in ("type", "ship_type"):
+            try:
+                windage["ship_type"] = canonical_ship_type(v)
+            except InputError as err:
+                problems.append(f"{flag}: type: {err}")
+        elif k == "scale":
+            s = text_number(v, f"{flag}: {k}", problems, lo=0.0)
+            scale = scale if s is None else s
+        else:
+            problems.append(f"{flag}: unknown option {k!r} (known: coef, type, scale)")
+    if problems:
+        raise InputError(problems=problems)
+    if logged:
+        return LoggedWind(prefer="relative" if head.endswith("relative") else "true", scale=scale,
+                          windage_options=windage)
+    return Wind(speed, frm, scale, windage_options=windage)

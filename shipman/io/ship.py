@@ -36,6 +36,7 @@ from typing import Any, Mapping
 import yaml
 
 from ..errors import InputError
+from ..units import KNOT
 from ..validation import WATER_DENSITY, is_number
 from .yamlfile import load_yaml
 
@@ -118,7 +119,7 @@ class Ship:
     @property
     def design_speed_mps(self) -> float | None:
         v = self.particulars.get("design_speed_kn")
-        return None if v is None else float(v) * 1852.0 / 3600.0
+        return None if v is None else float(v) * KNOT
 
     @property
     def rudder_max_rad(self) -> float:

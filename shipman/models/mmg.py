@@ -85,6 +85,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..physics import estimation as est
+from ..units import KNOT
 from ..physics import hull, propeller, rudder, shallow_water
 from .base import IR, IU, IV, Model, ParameterSpec, register
 
@@ -208,7 +209,7 @@ def estimate_mmg(particulars, coefficients, missing):
         aspect = float(particulars["H_R_m"]) ** 2 / float(particulars["A_R_m2"])
         out["f_alpha"] = float(rudder.fujii_lift_slope(aspect))
     speed = particulars.get("design_speed_kn")
-    speed = float(speed) * 1852.0 / 3600.0 if speed else 0.12 * np.sqrt(9.81 * L)
+    speed = float(speed) * KNOT if speed else 0.12 * np.sqrt(9.81 * L)
     nu = est.NU_FRESH if rho < 1010.0 else est.NU_SEA
     out["R0"] = est.resistance_coefficient(L, B, d, CB, mass / rho, speed, nu)
     return {k: float(out[k]) for k in missing if k in out}

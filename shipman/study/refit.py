@@ -40,6 +40,7 @@ from ..errors import InputError
 from ..io.jsonfile import read_json
 from ..validation import is_number
 from .config import JobSpec, Study
+from .state import STATE, STATE_FORMAT, hash_inputs
 
 
 @dataclass
@@ -69,7 +70,6 @@ def _file_key(path: Path) -> str:
 
 def load_previous(since) -> Previous:
     """The previous fits: a study run directory, its state.json, or an identify run."""
-    from .runner import STATE, STATE_FORMAT
     p = Path(since)
     if not p.exists():
         raise InputError(f"--since {p}: not found (give a study run directory, its "
@@ -206,7 +206,6 @@ def compare_fits(previous: dict, new: dict, thresholds: dict) -> dict:
 
 def plan_refit(study: Study, since) -> RefitPlan:
     """The jobs of a re-fit of ``study`` since ``since`` (see the module doc)."""
-    from .runner import hash_inputs
     if study.command != "identify" or study.group != "joint":
         raise InputError("--since: a scheduled re-fit needs an identify study with group: joint "
                          "(one fit per ship)")

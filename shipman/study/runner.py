@@ -55,7 +55,6 @@ state, never a mix.
 from __future__ import annotations
 
 import contextlib
-import datetime as _dt
 import errno
 import json
 import multiprocessing as mp
@@ -71,17 +70,17 @@ import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
-from typing import Callable, Iterable
+from typing import Callable
 
 from .. import __version__
 from ..errors import InputError, ShipmanError, SimulationError
 from ..io.jsonfile import dumps, json_text, jsonable, read_json
 from ..io.rundir import PART, sha256_file, stale_temporaries, sweep_stale, utc_now
 from ..validation import is_number
+from . import refit as _refit
 from .config import JobSpec, Study, slug
+from .state import STATE, STATE_FORMAT, hash_inputs
 
-STATE_FORMAT = "shipman-study-state/1"
-STATE = "state.json"
 JOBS = "jobs"
 #: failure kinds a re-run would only repeat (same inputs, same result): kept on resume
 FINAL_FAILURES = ("input", "simulation")
@@ -167,23 +166,6 @@ def job_inputs(job: JobSpec) -> list[str]:
         if f not in seen:
             seen.add(f)
             out.append(f)
-    return out
-
-
-def hash_inputs(files: Iterable[str], cache: dict | None = None) -> dict:
-    """path -> sha256 (None if the file cannot be read)."""
-    out = {}
-    for f in files:
-        if cache is not None and f in cache:
-            out[f] = cache[f]
-            continue
-        try:
-            h = sha256_file(f) if os.path.isfile(f) else None
-        except OSError:
-            h = None
-        out[f] = h
-        if cache is not None:
-            cache[f] = h
     return out
 
 
@@ -618,7 +600,6 @@ def run_study(study: Study, out=None, workers: int | None = None, scheduler: str
     Exit code: 0 every job ok; 1 a job failed or did not converge, or a re-fit found
     a worse fit or a moved coefficient; 2 (InputError) bad study or options.
     """
-    from . import refit as _refit
     if workers is not None and (not isinstance(workers, int) or workers < 1):
         raise InputError(f"--workers: must be a whole number >= 1, got {workers!r}")
     if scheduler is not None and workers is not None:

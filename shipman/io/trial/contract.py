@@ -39,6 +39,7 @@ import numpy as np
 import pandas as pd
 
 from ...errors import InputError
+from ...units import KNOT
 
 #: canonical column -> (quantity kind, contract unit, description)
 CANONICAL: dict[str, tuple[str, str, str]] = {
@@ -79,7 +80,7 @@ UNITS: dict[str, dict[str, float]] = {
     "length": {"m": 1.0, "km": 1000.0, "cm": 0.01, "ft": 0.3048},
     "geo": {"deg": 1.0, "rad": 180.0 / math.pi},
     "angle": {"deg": 1.0, "rad": 180.0 / math.pi},
-    "speed": {"m/s": 1.0, "kn": 1852.0 / 3600.0, "km/h": 1.0 / 3.6, "cm/s": 0.01},
+    "speed": {"m/s": 1.0, "kn": KNOT, "km/h": 1.0 / 3.6, "cm/s": 0.01},
     "rate": {"deg/s": 1.0, "rad/s": 180.0 / math.pi, "deg/min": 1.0 / 60.0},
     "revs": {"rps": 1.0, "rpm": 1.0 / 60.0},   # factor to rev/s
 }
