@@ -80,11 +80,18 @@ def _check(out: Path, started: dict) -> None:
 def test_sigkill_at_random_moments_then_resume(workspace):
     f = write_study(workspace / "s.yaml", ships=["ships/tanker.yaml"], trials=["trials/"],
                     group="each", options=FIT,
-                    variants=[{"name": "linear"}, {"name": "robust", "loss": "soft_l1"}])
+                    variants=[{"name": "linear"}, {"name": "robust", "loss": "soft_l1"},
+                              {"name": "huber", "loss": "huber"}, {"name": "cauchy", "loss": "cauchy"}])
     ref, _, _ = run_study(load_study(f, command="identify"), out=workspace / "ref", workers=1)
     out = workspace / "run"
     cmd = [sys.executable, "-m", "shipman", "identify", "--config", str(f), "--workers", "2",
            "--out", str(out), "--quiet"]
+    # the kill moments scale with how long the study takes here (start-up included), so
+    # that the kills land inside it on a fast machine as on a slow one
+    t0 = time.monotonic()
+    subprocess.run(cmd[:-2] + [str(workspace / "timed"), "--quiet"], capture_output=True, timeout=300,
+                   check=True)
+    whole = time.monotonic() - t0
     rng = random.Random(SEED)
     started: dict = {}
     kills = 0
@@ -92,7 +99,7 @@ def test_sigkill_at_random_moments_then_resume(workspace):
         proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.DEVNULL,
                                 stderr=subprocess.PIPE)
         try:
-            proc.wait(timeout=rng.uniform(0.3, 6.0))
+            proc.wait(timeout=rng.uniform(0.3, 0.9) * whole)
             assert proc.returncode == 0, proc.stderr.read().decode()
             break                                  # finished before its kill
         except subprocess.TimeoutExpired:
