@@ -65,6 +65,7 @@ MIN_DELTA_BIC = 25.0
 MIN_IMPROVEMENT = 0.15      # relative RMSD reduction (position or heading)
 SIMILAR_BIC = 10.0
 MAX_FULL_FITS = 6
+MAX_TRIED = 3               # plausible candidates of a round refined and tested, at most
 MAX_EFFECTS = 3
 LATER_ROUND_FACTOR = 2.0    # predicted dBIC an added effect needs, in units of MIN_DELTA_BIC
 COEFFICIENT_ITERATIONS = 3  # coefficients-only iterations before outliers and the screening
@@ -249,9 +250,14 @@ class _Race:
         k_of[id(model)], margin[id(model)] = k_model, MIN_DELTA_BIC
         m = self.m
 
+        trial_names = [td.name for td in union.data]
+
         def prune(active):
             live = [t for t in active if t.evaluation is not None]
-            lead = min(_bic(t.evaluation.chi2, k_of[id(t)], m) for t in live)
+            # the leader among what could be claimed: a candidate whose estimate is
+            # implausible (a 9-deg rudder offset) must not stop the others
+            lead = min(_bic(t.evaluation.chi2, k_of[id(t)], m) for t in live
+                       if t is model or _implausible(union, owner[id(t)], t.x, trial_names) is None)
             bar = _bic(model.evaluation.chi2, k_model, m) - MIN_DELTA_BIC
             converged, lowest = {}, {}
             for t in live:
@@ -517,20 +523,35 @@ def _prior_penalty(union, task) -> float:
     return float(np.sum(union.prior_residuals(task.x) ** 2))
 
 
+def _implausible(union, c, x, trial_names) -> str | None:
+    """Why candidate ``c``'s estimate at ``x`` cannot be claimed (outside the physical
+    range, or at a bound), or None."""
+    cols = union.effect_columns(c.name)
+    params, _ = c.parameters(x[cols], None, trial_names)
+    why = c.check(params, trial_names)
+    at_bound = [union.names[i] for i in cols if x[i] <= union.lower[i] or x[i] >= union.upper[i]]
+    if why is None and at_bound:
+        why = f"its estimate sits at a bound ({', '.join(at_bound)})"
+    return why
+
+
 def _choose(union, race, model, k_model, screened, best, cands, table, m, max_iterations,
             loss, progress, chosen):
-    """The round's winner if it is to be claimed: ``(candidate, task, step info)``."""
+    """The round's winner if one is to be claimed: ``(candidate, task, step info)``.
+
+    The plausible candidates are tried in order -- first the simplest of those
+    that fit alike (within :data:`SIMILAR_BIC` of the best), then the rest by
+    BIC -- up to :data:`MAX_TRIED` of them: one that fails after its refinement
+    (no longer plausible, not enough BIC or RMSD gained, robust Wald test failed)
+    hands over to the next, which the race may have stopped early only because
+    the failed one led it."""
     trial_names = [td.name for td in union.data]
     results = []
     for c in screened:
         t = best[c.name]
         cols = union.effect_columns(c.name)
         params, _ = c.parameters(t.x[cols], None, trial_names)
-        why = c.check(params, trial_names)
-        at_bound = [union.names[i] for i in cols
-                    if t.x[i] <= union.lower[i] or t.x[i] >= union.upper[i]]
-        if why is None and at_bound:
-            why = f"its estimate sits at a bound ({', '.join(at_bound)})"
+        why = _implausible(union, c, t.x, trial_names)
         bic = _bic(t.evaluation.chi2, k_model + race.k(c), m)
         row = table[c.name]
         row.update(fitted=True, delta_bic=_bic(model.evaluation.chi2, k_model, m) - bic,
@@ -546,17 +567,35 @@ def _choose(union, race, model, k_model, screened, best, cands, table, m, max_it
     best_r = min(results, key=lambda r: r[2])
     alike = [r for r in results if r[2] - best_r[2] < SIMILAR_BIC]
     order = [c.name for c in cands]
-    c, task, _ = min(alike, key=lambda r: (len(r[0].names), order.index(r[0].name)))
+    first = min(alike, key=lambda r: (len(r[0].names), order.index(r[0].name)))
+    queue = [first] + sorted((r for r in results if r is not first), key=lambda r: r[2])
+    for c, task, _ in queue[:MAX_TRIED]:
+        step = _claim(union, race, model, k_model, c, task, table, m, max_iterations, loss,
+                      progress, trial_names)
+        if step is not None:
+            return step
+    return None
+
+
+def _claim(union, race, model, k_model, c, task, table, m, max_iterations, loss, progress,
+           trial_names):
+    """Refine candidate ``c`` and test whether it can be claimed against ``model``:
+    ``(c, task, step info)``, or None with the reason in its table row."""
+    row = table[c.name]
     with progress.stage("refinement", c.name):
         # the current model converges too (the race may have stopped it behind a candidate):
         # an effect is claimed against the best the coefficients can do without it
         _finish_task(union, model, max_iterations, loss, progress, pruned=True)
         bar = model.evaluation.chi2 - MIN_DELTA_BIC - race.k(c) * math.log(m)
-        _finish_task(union, task, max_iterations, loss, progress, bar=bar)
+        _finish_task(union, task, max_iterations, loss, progress, bar=bar, pruned=True)
         if task.message.startswith("stopped: it cannot lower BIC"):
-            table_row = next(r for r in [table[c.name]])
-            table_row.update(fit=task.message)
+            row.update(fit=task.message)
             return None
+    row.update(fit=task.message, iterations=task.iterations, chi2=task.evaluation.chi2)
+    why = _implausible(union, c, task.x, trial_names)
+    if why:
+        row["implausible"] = why
+        return None
     bic0 = _bic(model.evaluation.chi2, k_model, m)
     bic = _bic(task.evaluation.chi2, k_model + race.k(c), m)
     before = aggregate_rmsd(union.rmsd_of(model.evaluation))
@@ -564,17 +603,17 @@ def _choose(union, race, model, k_model, screened, best, cands, table, m, max_it
     imp = max(_rel_drop(before.get("position_m"), after.get("position_m")),
               _rel_drop(before.get("heading_deg"), after.get("heading_deg")))
     prior_gain = _prior_penalty(union, model) - _prior_penalty(union, task)
-    table[c.name].update(delta_bic=bic0 - bic, prior_penalty_drop=prior_gain)
+    row.update(delta_bic=bic0 - bic, prior_penalty_drop=prior_gain)
     if not (bic0 - bic >= MIN_DELTA_BIC and (imp >= MIN_IMPROVEMENT or prior_gain >= MIN_DELTA_BIC)):
         return None
     wald = _robust_wald(union, task, c)
     need = float(_chi2_quantile(race.k(c)))
-    table[c.name].update(wald=wald, wald_needed=need)
+    row.update(wald=wald, wald_needed=need)
     if wald < need:
         # chi-square says yes, but residuals correlated in time (model error) make it
         # overstate the evidence: with the autocorrelation-robust covariance the effect
         # cannot be told from its absence, given the coefficients it trades off against
-        table[c.name]["not_significant"] = (
+        row["not_significant"] = (
             f"robust Wald statistic {wald:.3g} < {need:.3g} (its parameters are within "
             f"their autocorrelation-robust standard errors of no effect)")
         return None

@@ -111,3 +111,28 @@ def test_truth_files_are_not_read_by_the_tool():
         text = f.read_text()
         assert "current" not in text and "offset" not in text and "wind" not in text.lower().replace("windage", "")
         assert "depth_m" not in text or "shallow" not in f.name
+
+
+#: with --params auto the coefficient set is what the sensitivity picks, not what the
+#: generator perturbed; where the picked set cannot express the generator's change,
+#: the left-over model error is explained as a little more than the truth (strict xfail:
+#: they pass once the diagnosis tells model error from an effect)
+AUTO_LIMITS = {
+    "current_zigzag_latlon": "a nearly constant tidal current (start and end within 0.03 m/s "
+                             "and 9 deg) instead of the constant one",
+    "wind_unlogged": "the wind within 2 %, and a 0.02 m/s current on top",
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", [pytest.param(c, marks=pytest.mark.xfail(
+    reason=AUTO_LIMITS[c], strict=True)) if c in AUTO_LIMITS else c for c in CASE_NAMES])
+def test_the_defaults_name_the_concealed_effect(case, tmp_path):
+    """What a user runs, ``shipman identify SHIP TRIAL...``: the verdict is the
+    truth's, with the coefficients --params auto chose (an effect leading the race
+    with an implausible estimate does not stop the right one)."""
+    t = _truth(case)
+    files = [CASES / f for f in t.get("trials") or [f"{case}.csv"]]
+    summary, _ = identify_to_run(ROOT / "ships" / t["ship"], files, per_trial=False,
+                                 out=tmp_path / case)
+    assert summary["diagnosis"]["verdict"] == t["verdict"], summary["diagnosis"]["candidates"]
