@@ -591,7 +591,10 @@ def _claim(union, race, model, k_model, c, task, table, m, max_iterations, loss,
         if task.message.startswith("stopped: it cannot lower BIC"):
             row.update(fit=task.message)
             return None
-    row.update(fit=task.message, iterations=task.iterations, chi2=task.evaluation.chi2)
+    cols = union.effect_columns(c.name)
+    row.update(fit=task.message, iterations=task.iterations, chi2=task.evaluation.chi2,
+               estimate=c.parameters(task.x[cols], None, trial_names)[0],
+               rmsd_after=aggregate_rmsd(union.rmsd_of(task.evaluation)))
     why = _implausible(union, c, task.x, trial_names)
     if why:
         row["implausible"] = why
