@@ -1,54 +1,10 @@
 """Study files (YAML): many ships × trials × options in one call.
 
 A study expands into *jobs*, each one ordinary ``identify``, ``sensitivity`` or
-``simulate`` run.  Paths are relative to the study file; globs (``*``, ``?``,
-``[..]``, ``**``) are expanded and sorted; a directory stands for every
-``*.csv`` directly inside it.  Schema::
-
-    name: fleet-monthly            # optional; default: the file's stem
-    command: identify              # optional: identify | sensitivity | simulate;
-                                   # if given it must match the command that runs it
-    ships:                         # required: paths, globs, or mappings
-      - ships/esso_190k.yaml
-      - path: ships/kvlcc2.yaml    # a mapping gives one ship its own
-        trials: [trials/kvlcc2/]   #   trials (instead of the study's),
-        columns: maps/kvlcc2.yaml  #   column map,
-        options: {params: "Yvv,Nr"}  #   and options (merged over the study's)
-    trials:                        # paths, globs or directories of trial CSV logs
-      - trials/tran2014/
-      - trials/2024-*/*.csv
-    columns: trials/frt.yaml       # optional column map for every trial log
-    group: joint                   # identify/sensitivity: joint = one job per ship fitting
-                                   # all its trials together (default); each = one job
-                                   # per ship and trial
-    options:                       # the command's options, named as its flags (_ for -)
-      params: Yuv,Nuv              #   identify: params, method, objective, loss, sigma,
-      diagnose: false              #   threshold, max_iterations, per_trial, diagnose
-    variants:                      # optional; every variant multiplies the jobs and is
-      - {name: robust, loss: soft_l1}   # merged over options (name: required, unique)
-    manoeuvres:                    # simulate: one job per ship and manoeuvre (fields of
-      - {kind: turning, rudder_deg: 35}     # shipman.manoeuvres.Manoeuvre); with trials:
-      - {kind: zigzag, rudder_deg: 10, zigzag_deg: 10}   # one replay job per ship and trial
-    seed: 0                        # base of every job's seed (noise of as_trial exports)
-    refit:                         # thresholds of --since (scheduled re-fits)
-      rmsd_increase: 0.2           #   final RMSD up by more than 20 % -> exit 1
-      coefficient_sigma: 3.0       #   a coefficient moved by more than 3 combined s.e.
-      channels: [position_m, heading_deg]   # RMSD channels compared
-
-Options by command (defaults as the command's flags):
-
-* identify: ``params`` (``auto`` or a list/comma text), ``method`` (trf, lm,
-  slsqp, bfgs), ``objective`` (weighted, position, heading), ``loss`` (linear,
-  soft_l1, huber, cauchy), ``sigma`` (text ``position=1,heading=0.1`` or a
-  mapping), ``threshold`` (0..1), ``max_iterations`` (>= 1), ``per_trial``,
-  ``diagnose`` (booleans).
-* sensitivity: ``threshold``, ``measure`` (gradient, output), ``objective``.
-* simulate: manoeuvre fields (``kind``, ``rudder_deg``, ``zigzag_deg``, ``rpm``,
-  ``speed_kn``, ``duration_s``, ``depth_m``, ``heading_deg``, ``astern_rpm``,
-  ``hold_s``, ``dt_s``) as defaults of every manoeuvre, ``current``, ``wind``,
-  ``waves`` (the flags' text), ``as_trial``, ``noise`` (text or mapping),
-  ``sample_dt``, ``check_imo`` (a failed IMO criterion makes the job not ok);
-  replays (trials given) take ``depth_m`` and the environment.
+``simulate`` run.  The file's keys, the options by command and the validation
+rules are described for users in ``docs/studies.md``; the tables below
+(:data:`TOP_KEYS`, :data:`SHIP_KEYS`, :data:`OPTIONS`, :data:`REFIT_DEFAULTS`) are
+what the loader checks.
 
 :func:`load_study` validates everything that can be checked without running
 (keys, types, values, that every path exists and every glob matches) and
