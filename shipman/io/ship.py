@@ -242,6 +242,7 @@ def ship_from_dict(data: Any, source: str | None = None) -> Ship:
         Listing every problem with its key path.
     """
     from ..models import get_model, model_names
+    from ..models.base import Model
 
     problems: list[str] = []
     if not isinstance(data, Mapping):
@@ -317,7 +318,8 @@ def ship_from_dict(data: Any, source: str | None = None) -> Ship:
                 coefficients[key] = default
         missing = [k for k in required if k not in coefficients]
         values: dict = {}
-        if missing and not problems:      # estimates need valid particulars
+        estimable = not problems          # estimates need valid particulars
+        if missing and estimable:
             try:
                 values = model.estimate(particulars, coefficients, data, missing)
             except InputError as err:
@@ -330,6 +332,12 @@ def ship_from_dict(data: Any, source: str | None = None) -> Ship:
                 problems.append(f"particulars: estimating {', '.join(bad)} from these particulars "
                                 f"gives non-finite values; check their values and units")
                 values = {k: v for k, v in values.items() if k not in bad}
+        if missing and not estimable and type(model).estimate is not Model.estimate:
+            # one line, not one per coefficient: the problems above stop the estimate
+            problems.append(f"coefficients: {len(missing)} not given ({', '.join(missing[:4])}"
+                            f"{', ...' if len(missing) > 4 else ''}); they are estimated from "
+                            f"the particulars once the problems above are fixed")
+            missing = []
         for key in missing:
             if key in values:
                 coefficients[key] = float(values[key])

@@ -96,6 +96,21 @@ def test_loader_marks_estimates_and_keeps_given_values():
     assert partial.coefficients["epsilon"] == pytest.approx(2.26 - 1.82 * 0.40)  # uses given wP0
 
 
+def test_a_ship_file_that_cannot_be_estimated_yet_says_why_in_one_line():
+    """A missing rudder block stops the estimate: the user reads what to fix, not
+    39 lines of 'coefficients.X: missing and cannot be estimated'."""
+    from shipman.errors import InputError
+    data = yaml.safe_load((SHIPS / "esso_osaka_model.yaml").read_text())
+    del data["rudder"]
+    with pytest.raises(InputError) as err:
+        ship_from_dict(data)
+    problems = err.value.problems
+    assert any(p.startswith("rudder.max_deg: missing") for p in problems)
+    est_lines = [p for p in problems if p.startswith("coefficients")]
+    assert len(est_lines) == 1 and "once the problems above are fixed" in est_lines[0]
+    assert len(problems) == 3
+
+
 def test_kvlcc2_from_particulars_turning():
     ship = _particulars_only(SHIPS / "kvlcc2_l7.yaml")
     m, _ = _turn(ship, 35.0, 1.179, 11.85, 150.0, 0.1)
