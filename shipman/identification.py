@@ -182,21 +182,17 @@ def fit_summary(res, initial: dict | None = None) -> dict:
 def prepare_trials(trials, from_execute=False, segment_s=None):
     """Optionally trim each log to its manoeuvre and cut it into segments.
 
-    ``from_execute``: start each log a few seconds before the execute found by
-    :func:`~shipman.analysis.recognise.recognise` (drops an approach run from
-    rest, whose open-loop replay of a course-unstable ship diverges for reasons
-    unrelated to the manoeuvre).  ``segment_s``: cut each log into windows of
+    ``from_execute``: start each log a few seconds before its execute
+    (:func:`~shipman.analysis.recognise.from_execute`).  ``segment_s``: cut each log into windows of
     that length, each replayed from the logged state at its start (multiple
     shooting: open-loop errors cannot grow beyond one window).
     """
     from dataclasses import replace
-    from .analysis.recognise import recognise
+    from .analysis.recognise import from_execute as trimmed
     out = []
     for tr in trials:
         if from_execute:
-            te = recognise(tr)["t_execute_s"]
-            lead = max(5 * float(np.median(np.diff(tr.time))), 2.0)
-            tr = tr.slice(max(tr.time[0], te - lead), None)
+            tr = trimmed(tr)
         if segment_s:
             if not segment_s > 0:
                 raise InputError(f"--segment: must be > 0 s, got {segment_s}")

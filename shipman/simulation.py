@@ -158,7 +158,7 @@ def replay_summary(ship, trial, rep, recognised, measured, simulated, ship_path=
 
 
 def replay_to_run(ship_path, trial_path, columns=None, out=None, argv=None, environment=None,
-                  depth_m=None, initial="fit"):
+                  depth_m=None, initial="fit", from_execute=False):
     """Replay a trial log through the ship's model and write a run directory.
 
     Writes ``fit.csv`` (measured and simulated channels side by side),
@@ -168,15 +168,19 @@ def replay_to_run(ship_path, trial_path, columns=None, out=None, argv=None, envi
     ``initial``: ``fit`` (default) starts from the state fitted to the whole
     log (:func:`~shipman.analysis.least_squares.fitted_initial_state`);
     ``estimate`` from the state estimated over the log's first window; ``log``
-    from the first sample as logged.
+    from the first sample as logged.  ``from_execute``: replay the log from a few
+    seconds before its execute (:func:`~shipman.analysis.recognise.from_execute`),
+    as ``identify --from-execute`` fits it.
     """
-    from .analysis.recognise import measured_measures, recognise
+    from .analysis.recognise import from_execute as trimmed, measured_measures, recognise
     from .io.trial import read_trial
     from .replay import replay
     from .report.summary_md import replay_markdown
 
     ship = load_ship(ship_path)
     trial = read_trial(trial_path, columns=columns)
+    if from_execute:
+        trial = trimmed(trial)
     if environment is not None:
         environment = environment.for_trial(trial).bind(ship)
     if out is not None:
@@ -203,10 +207,11 @@ def replay_to_run(ship_path, trial_path, columns=None, out=None, argv=None, envi
     simulated = measured_measures(sim_trial, rec) if ok.sum() > 3 else {}
     summary = replay_summary(ship, trial, rep, rec, measured, simulated, ship_path,
                              environment=environment)
+    summary["from_execute"] = bool(from_execute)
     add_replay_record(summary, ship, trial)
     inputs = [ship_path, trial_path] + ([columns] if isinstance(columns, (str, Path)) else [])
     with RunDir(out, command="simulate", argv=argv, inputs=inputs,
-                options={"trial": str(trial_path)}) as rd:
+                options={"trial": str(trial_path), "from_execute": bool(from_execute)}) as rd:
         rd.status = "complete" if summary["status"] == "ok" else summary["status"]
         summary["run_dir"] = str(rd.final_path)
         rd.write_csv("fit.csv", rep.frame(0))

@@ -51,3 +51,27 @@ def test_identified_model_predicts_held_out_turns_better(tmp_path):
     pa = np.mean([r["position_m"] for r in after])
     assert ha < 0.8 * hb, (before, after)
     assert pa < pb, (before, after)
+
+
+def test_replay_from_the_execute_keeps_the_logged_start_when_the_model_cannot_follow(tmp_path):
+    """``simulate --trial LOG --from-execute``: the replay starts a few seconds before
+    the execute, and when the whole-log fit of the initial state would bend it far from
+    the logged start (a 0.35 m/s model started at 2 m/s to fit a turn it cannot
+    follow), the state estimated over the first window is kept, and summary.md says why."""
+    import subprocess
+    import sys
+    import json
+    run = tmp_path / "r"
+    p = subprocess.run([sys.executable, "-m", "shipman", "simulate", str(SHIP), "--trial",
+                        str(DATA / "turn_14-Sep-2020_14_16_04.csv"), "--columns", str(COLUMNS),
+                        "--from-execute", "--out", str(run)], cwd=ROOT, capture_output=True,
+                       text=True, timeout=600)
+    assert p.returncode in (0, 1), p.stderr
+    assert "from the execute" in p.stdout.splitlines()[0]
+    s = json.loads((run / "summary.json").read_text())
+    assert s["from_execute"] is True
+    assert s["trial"]["duration_s"] < 320                      # 420-s log, approach dropped
+    init = s["initial_state"]
+    assert init["u_mps"] == pytest.approx(0.34, abs=0.01)      # the logged approach speed
+    assert init["method"].startswith("estimated over the log's first window")
+    assert "the approach left out" in (run / "summary.md").read_text()

@@ -50,6 +50,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..progress import as_progress
+from ..replay import initial_state
 from .problem import Evaluation, FitProblem, Request, aggregate_rmsd
 
 METHODS = ("batch-lm", "trf", "lm", "slsqp", "bfgs")
@@ -455,6 +456,13 @@ def fit(problem: FitProblem, method: str = "batch-lm", loss: str = "linear", f_s
     return res
 
 
+#: how far (in units of each parameter's scale in problem.INITIAL_STATE: 0.05 m/s, 1 mrad/s,
+#: 1 m, 0.5 deg) a whole-log fit may move the replay's initial state from the logged one:
+#: a bound against absurd starts (a model that cannot follow the log bends its start to
+#: fit the rest), far beyond what a noisy first sample needs
+INITIAL_STATE_LIMIT = 20.0
+
+
 def fitted_initial_state(ship, trial, environment=None, depth_m=None, max_iterations=20,
                          progress=None) -> tuple[np.ndarray, dict]:
     """The initial state that makes the replay of ``trial`` fit it best, the
@@ -478,14 +486,30 @@ def fitted_initial_state(ship, trial, environment=None, depth_m=None, max_iterat
     for j, (_, si, _) in enumerate(INITIAL_STATE):
         x0[si] += res.x[j]
     std = {si: float(res.std[j]) for j, (_, si, _) in enumerate(INITIAL_STATE)}
-    record = {"method": f"fitted to the whole log (the six initial-state parameters, the "
-                        f"coefficients fixed; {res.iterations} iterations)",
+    method = (f"fitted to the whole log (the six initial-state parameters, the coefficients "
+              f"fixed; {res.iterations} iterations)")
+    # a model that cannot follow the log bends the start to fit the rest (a 0.35 m/s
+    # model started at 2 m/s): beyond INITIAL_STATE_LIMIT of its scale (the moves a
+    # noisy first fix needs many times over) the state estimated over the approach is kept
+    _, est = initial_state(trial, "auto")
+    far = [(name, res.x[j]) for j, (name, _, scale) in enumerate(INITIAL_STATE)
+           if abs(res.x[j]) > INITIAL_STATE_LIMIT * scale]
+    if far:
+        x0 = p.data[0].x0.copy()
+        std = {IU: est.get("u_std", math.nan), IV: est.get("v_std", math.nan),
+               IR: est.get("r_std", math.nan), IX: est.get("x0_std", math.nan),
+               IY: est.get("y0_std", math.nan), IPSI: est.get("psi0_std", math.nan)}
+        method = ("estimated over the log's first window: the fit to the whole log moved "
+                  + ", ".join(f"{n[:-1]} by {v:.3g}" for n, v in far)
+                  + " (SI units), further than a noisy first sample explains, so the model "
+                    "cannot follow this log from its start")
+    record = {"method": method,
               "x_m": float(x0[IX]), "y_m": float(x0[IY]),
               "heading_deg": float(np.degrees(x0[IPSI])), "u_mps": float(x0[IU]),
               "v_mps": float(x0[IV]), "r_degps": float(np.degrees(x0[IR])),
               "x_std_m": std[IX], "y_std_m": std[IY], "heading_std_deg": float(np.degrees(std[IPSI])),
               "u_std_mps": std[IU], "v_std_mps": std[IV], "r_std_degps": float(np.degrees(std[IR])),
-              "converged": bool(res.success)}
+              "converged": bool(res.success) and not far}
     return x0, record
 
 

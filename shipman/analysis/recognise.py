@@ -132,6 +132,16 @@ def _movement_start(d, j, tol):
     return k
 
 
+def from_execute(trial):
+    """The log from a few seconds before its manoeuvre's execute (at least 2 s, or
+    5 sampling intervals), the approach dropped: runs that start from rest reach
+    the execute still accelerating, and an open-loop replay of a course-unstable
+    ship's approach diverges for reasons unrelated to the manoeuvre."""
+    te = recognise(trial)["t_execute_s"]
+    lead = max(5 * float(np.median(np.diff(trial.time))), 2.0)
+    return trial.slice(max(trial.time[0], te - lead), None)
+
+
 def measured_measures(trial, recognised: dict | None = None) -> dict:
     """Measures of the manoeuvre computed from the recording itself."""
     rec = recognised or recognise(trial)

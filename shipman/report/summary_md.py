@@ -197,7 +197,9 @@ def replay_markdown(summary: dict) -> str:
     r = summary["rmsd"]
     m = summary["manoeuvre"]
     parts = [f"# Replay of {tr['name']} through {summary['ship']['name']}", "",
-             f"Log `{tr['file']}`: {tr['samples']} samples over {tr['duration_s']:.1f} s; "
+             f"Log `{tr['file']}`: {tr['samples']} samples over {tr['duration_s']:.1f} s"
+             + (" (from a few seconds before the execute: the approach left out)"
+                if summary.get("from_execute") else "") + "; "
              f"recognised as **{m['kind']}** (execute at {m['t_execute_s']:.1f} s). "
              f"Model `{summary['ship']['model']}` driven by the logged rudder and propeller "
              f"from the initial state {_initial_state_text(summary['initial_state'])}; "
@@ -224,7 +226,8 @@ def replay_markdown(summary: dict) -> str:
 def replay_terminal(summary: dict) -> str:
     r = summary["rmsd"]
     lines = [f"{summary['ship']['name']} — replay of {summary['trial']['name']} "
-             f"({summary['manoeuvre']['kind']})",
+             f"({summary['manoeuvre']['kind']}"
+             + (", from the execute" if summary.get("from_execute") else "") + ")",
              f"  RMSD position  {fmt_cell(r.get('position_m')):>10} m",
              f"  RMSD heading   {fmt_cell(r.get('heading_deg')):>10} deg",
              f"  RMSD speed     {fmt_cell(r.get('speed_mps'), 3):>10} m/s"]
