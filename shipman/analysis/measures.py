@@ -435,45 +435,52 @@ def turning_measures(t, x, y, psi, u=None, v=None, r=None, t_execute=0.0, *,
     out["approach_speed_mps"] = v_app
 
     # Steady turn
-    steady = dict(steady_turning_diameter_m=NAN, steady_yaw_rate_degps=NAN,
-                  steady_speed_mps=NAN, speed_loss_pct=NAN, steady_drift_angle_deg=NAN)
-    dmax = out["max_heading_change_deg"]
     start = None
     if sign != 0.0:
+        dmax = out["max_heading_change_deg"]
         if dmax >= 360.0 + 2 * _MIN_STEADY_ARC_DEG:
             start = times[360]
         elif dmax >= 180.0 + _MIN_STEADY_ARC_DEG:
             start = times[180]
-    if start is not None:
-        sel = t >= start
-        if np.count_nonzero(sel) >= 5:
-            try:
-                xc, yc, R = circle_fit(x[sel], y[sel])
-            except InputError:
-                xc = yc = R = NAN
-            steady["steady_turning_diameter_m"] = 2.0 * R
-            if r is not None:
-                rate = float(np.degrees(np.mean(r[sel])))
-            else:
-                rate = float(np.degrees(np.polyfit(t[sel], p[sel], 1)[0]))
-            steady["steady_yaw_rate_degps"] = rate
-            if speed is not None:
-                vs = float(np.mean(speed[sel]))
-            else:
-                vs = float(R * abs(np.radians(rate)))
-            steady["steady_speed_mps"] = vs
-            steady["speed_loss_pct"] = 100.0 * (1.0 - vs / v_app) if v_app > 0 else NAN
-            if v is not None:
-                beta = np.arctan2(-v[sel], u[sel])
-            elif math.isfinite(R):
-                bearing = np.arctan2(y[sel] - yc, x[sel] - xc)
-                chi = bearing + sign * np.pi / 2.0
-                beta = _wrap(p[sel] - chi)
-            else:
-                beta = np.array([NAN])
-            steady["steady_drift_angle_deg"] = float(np.degrees(_circular_mean(beta)))
+    steady = _steady_turn(t, x, y, p, u, v, r, speed, v_app, sign, start)
     out.update(steady)
     return out
+
+
+def _steady_turn(t, x, y, p, u, v, r, speed, v_app, sign, start) -> dict:
+    """The steady part of a turn, from ``start`` [s] on (None: no steady part): the
+    diameter of the fitted circle, mean yaw rate, speed, speed loss and drift angle
+    (see :func:`turning_measures`)."""
+    steady = dict(steady_turning_diameter_m=NAN, steady_yaw_rate_degps=NAN,
+                  steady_speed_mps=NAN, speed_loss_pct=NAN, steady_drift_angle_deg=NAN)
+    if start is None:
+        return steady
+    sel = t >= start
+    if np.count_nonzero(sel) < 5:
+        return steady
+    try:
+        xc, yc, R = circle_fit(x[sel], y[sel])
+    except InputError:
+        xc = yc = R = NAN
+    steady["steady_turning_diameter_m"] = 2.0 * R
+    if r is not None:
+        rate = float(np.degrees(np.mean(r[sel])))
+    else:
+        rate = float(np.degrees(np.polyfit(t[sel], p[sel], 1)[0]))
+    steady["steady_yaw_rate_degps"] = rate
+    vs = float(np.mean(speed[sel])) if speed is not None else float(R * abs(np.radians(rate)))
+    steady["steady_speed_mps"] = vs
+    steady["speed_loss_pct"] = 100.0 * (1.0 - vs / v_app) if v_app > 0 else NAN
+    if v is not None:
+        beta = np.arctan2(-v[sel], u[sel])
+    elif math.isfinite(R):
+        bearing = np.arctan2(y[sel] - yc, x[sel] - xc)
+        chi = bearing + sign * np.pi / 2.0
+        beta = _wrap(p[sel] - chi)
+    else:
+        beta = np.array([NAN])
+    steady["steady_drift_angle_deg"] = float(np.degrees(_circular_mean(beta)))
+    return steady
 
 
 def initial_turning_measures(t, x, y, psi, t_execute=0.0, heading_change_deg=10.0):
