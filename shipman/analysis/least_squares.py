@@ -491,11 +491,11 @@ def fitted_initial_state(ship, trial, environment=None, depth_m=None, max_iterat
     # a model that cannot follow the log bends the start to fit the rest (a 0.35 m/s
     # model started at 2 m/s): beyond INITIAL_STATE_LIMIT of its scale (the moves a
     # noisy first fix needs many times over) the state estimated over the approach is kept
-    _, est = initial_state(trial, "auto")
     far = [(name, res.x[j]) for j, (name, _, scale) in enumerate(INITIAL_STATE)
            if abs(res.x[j]) > INITIAL_STATE_LIMIT * scale]
     if far:
-        x0 = p.data[0].x0.copy()
+        x0 = p.data[0].x0.copy()            # the estimate over the approach, and its 1-sigma
+        _, est = initial_state(trial, "auto")
         std = {IU: est.get("u_std", math.nan), IV: est.get("v_std", math.nan),
                IR: est.get("r_std", math.nan), IX: est.get("x0_std", math.nan),
                IY: est.get("y0_std", math.nan), IPSI: est.get("psi0_std", math.nan)}
