@@ -187,25 +187,12 @@ def prepare_trials(trials, from_execute=False, segment_s=None):
     that length, each replayed from the logged state at its start (multiple
     shooting: open-loop errors cannot grow beyond one window).
     """
-    from dataclasses import replace
     from .analysis.recognise import from_execute as trimmed
     out = []
     for tr in trials:
         if from_execute:
             tr = trimmed(tr)
-        if segment_s:
-            if not segment_s > 0:
-                raise InputError(f"--segment: must be > 0 s, got {segment_s}")
-            edges = np.arange(tr.time[0], tr.time[-1], float(segment_s))
-            for a in edges:
-                b = a + float(segment_s)
-                if (tr.time <= b).sum() - (tr.time < a).sum() < 10:
-                    continue
-                seg = tr.slice(a, b)
-                seg.meta["segment_of"] = tr.name
-                out.append(replace(seg, name=f"{tr.name}@{a - tr.time[0]:.0f}s"))
-        else:
-            out.append(tr)
+        out += tr.windows(segment_s) if segment_s else [tr]
     return out
 
 

@@ -157,8 +157,45 @@ def replay_summary(ship, trial, rep, recognised, measured, simulated, ship_path=
     })
 
 
+def replay_windows(ship, trial, length_s, environment=None, depth_m=None, initial="estimate"):
+    """Replay each ``length_s`` window of ``trial`` (:meth:`Trial.windows`) from its own
+    start: the state estimated over its first samples (``initial="log"``: its first
+    sample as logged).  The prediction error over a horizon of ``length_s`` restarted
+    every window, as ``identify --segment`` fits it.
+
+    Returns ``(fit frame with a trial column, rmsd over all windows' samples, per-window
+    rows {trial, start_s, rmsd}, failures)``.
+    """
+    import numpy as np
+    import pandas as pd
+    from .replay import replay
+    frames, rows, fails = [], [], []
+    for w in trial.windows(length_s):
+        env = environment.for_trial(w).bind(ship) if environment is not None else None
+        rep = replay(ship, w, environment=env, depth_m=depth_m,
+                     initial="log" if initial == "log" else "estimate")
+        fr = rep.frame(0)
+        fr.insert(0, "trial", w.name)
+        frames.append(fr)
+        rows.append({"trial": w.name, "start_s": float(w.time[0]), "rmsd": rep.rmsd(0)})
+        fails += [{"trial": w.name, "member": i, "t_s": st.t, "reason": st.reason}
+                  for i, st in rep.result.failures()]
+    frame = pd.concat(frames, ignore_index=True)
+
+    def rms(a):
+        a = a[np.isfinite(a)]
+        return float(np.sqrt(np.mean(a ** 2))) if a.size else None
+
+    dh = (frame["heading_sim_deg"] - frame["heading_deg"]).to_numpy(float)
+    rmsd = {"position_m": rms(np.hypot(frame["x_sim_m"] - frame["x_m"],
+                                       frame["y_sim_m"] - frame["y_m"]).to_numpy(float)),
+            "heading_deg": rms(dh),
+            "speed_mps": rms((frame["speed_sim_mps"] - frame["speed_mps"]).to_numpy(float))}
+    return frame, rmsd, rows, fails
+
+
 def replay_to_run(ship_path, trial_path, columns=None, out=None, argv=None, environment=None,
-                  depth_m=None, initial="fit", from_execute=False):
+                  depth_m=None, initial="fit", from_execute=False, segment_s=None):
     """Replay a trial log through the ship's model and write a run directory.
 
     Writes ``fit.csv`` (measured and simulated channels side by side),
@@ -170,7 +207,9 @@ def replay_to_run(ship_path, trial_path, columns=None, out=None, argv=None, envi
     ``estimate`` from the state estimated over the log's first window; ``log``
     from the first sample as logged.  ``from_execute``: replay the log from a few
     seconds before its execute (:func:`~shipman.analysis.recognise.from_execute`),
-    as ``identify --from-execute`` fits it.
+    as ``identify --from-execute`` fits it.  ``segment_s``: replay each window of
+    that length from its own start instead (:func:`replay_windows`); the summary's
+    ``rmsd`` is then over all windows and ``segments`` lists each.
     """
     from .analysis.recognise import from_execute as trimmed, measured_measures, recognise
     from .io.trial import read_trial
@@ -189,13 +228,14 @@ def replay_to_run(ship_path, trial_path, columns=None, out=None, argv=None, envi
         raise InputError(f"--initial: {initial!r} is not fit, estimate or log")
     rec = recognise(trial)
     measured = measured_measures(trial, rec)
-    if initial == "fit":
+    if initial == "fit" and not segment_s:      # windows start from their own states
         from .analysis.least_squares import fitted_initial_state
         x0, record = fitted_initial_state(ship, trial, environment=environment, depth_m=depth_m)
         rep = replay(ship, trial, x0=x0, environment=environment, depth_m=depth_m)
         rep.initial = record
     else:
-        rep = replay(ship, trial, environment=environment, depth_m=depth_m, initial=initial)
+        rep = replay(ship, trial, environment=environment, depth_m=depth_m,
+                     initial="estimate" if initial == "fit" else initial)
     from dataclasses import replace
     import numpy as np
     from .models import IPSI, IX, IY
@@ -208,13 +248,27 @@ def replay_to_run(ship_path, trial_path, columns=None, out=None, argv=None, envi
     summary = replay_summary(ship, trial, rep, rec, measured, simulated, ship_path,
                              environment=environment)
     summary["from_execute"] = bool(from_execute)
+    frame = rep.frame(0)
+    summary["segments"] = None
+    if segment_s:
+        frame, rmsd, rows, fails = replay_windows(ship, trial, segment_s, environment=environment,
+                                                  depth_m=depth_m, initial=initial)
+        summary.update(jsonable({
+            "rmsd": rmsd, "failures": fails, "status": "diverged" if fails else "ok",
+            "initial_state": {"method": "each window from "
+                              + ("its first sample as logged" if initial == "log" else
+                                 "the state estimated over its first samples")},
+            "segments": {"length_s": float(segment_s), "logs": 1, "windows": len(rows),
+                         "window_of": {r["trial"]: trial.name for r in rows}, "each": rows}}))
+        summary["measures"]["simulated"] = {}      # no window runs the whole manoeuvre
     add_replay_record(summary, ship, trial)
     inputs = [ship_path, trial_path] + ([columns] if isinstance(columns, (str, Path)) else [])
     with RunDir(out, command="simulate", argv=argv, inputs=inputs,
-                options={"trial": str(trial_path), "from_execute": bool(from_execute)}) as rd:
+                options={"trial": str(trial_path), "from_execute": bool(from_execute),
+                         "segment_s": segment_s}) as rd:
         rd.status = "complete" if summary["status"] == "ok" else summary["status"]
         summary["run_dir"] = str(rd.final_path)
-        rd.write_csv("fit.csv", rep.frame(0))
+        rd.write_csv("fit.csv", frame)
         rd.write_json("summary.json", summary)
         rd.write_text("summary.md", with_notices(replay_markdown(summary), summary))
     return summary, rd.final_path

@@ -38,6 +38,7 @@ def simulate(
     check_imo: bool = typer.Option(False, "--check-imo", help="Exit 1 if an IMO MSC.137(76) criterion fails."),
     trial: Optional[Path] = typer.Option(None, "--trial", help="Replay this trial log (CSV) instead of a standard manoeuvre."),
     columns: Optional[Path] = typer.Option(None, "--columns", help="Column map YAML for the trial log."),
+    segment: Optional[float] = typer.Option(None, "--segment", help="Replay: cut the log into windows of this length [s], each replayed from the state estimated at its start (the prediction error over that horizon)."),
     from_execute: bool = typer.Option(False, "--from-execute", help="Replay: from a few seconds before the manoeuvre's execute (drop the approach), as identify --from-execute fits it."),
     initial: str = typer.Option("fit", "--initial", help="Replay: start from the initial state fit (fitted to the whole log), estimate (over its first window) or log (the first sample)."),
     as_trial: bool = typer.Option(False, "--as-trial", help="Also write the run as a trial log (trial.csv)."),
@@ -79,11 +80,12 @@ def simulate(
                 raise InputError("--as-trial/--noise export a simulated manoeuvre; they do not apply to --trial")
             summary, path = replay_to_run(ship, trial, columns=columns, out=out, argv=argv,
                                           depth_m=depth, environment=env, initial=initial,
-                                          from_execute=from_execute)
+                                          from_execute=from_execute, segment_s=segment)
         else:
-            if columns is not None or from_execute:
-                raise InputError(f"{'--columns' if columns is not None else '--from-execute'} "
-                                 "applies to --trial logs only")
+            only = [f for f, v in (("--columns", columns), ("--from-execute", from_execute or None),
+                                   ("--segment", segment)) if v is not None]
+            if only:
+                raise InputError(f"{only[0]} applies to --trial logs only")
             if sample_dt is not None and not sample_dt > 0:
                 raise InputError(f"--sample-dt: must be > 0 s, got {sample_dt}")
             table = None if program is None else read_programme(program, mode=program_mode)

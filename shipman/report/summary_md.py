@@ -199,7 +199,11 @@ def replay_markdown(summary: dict) -> str:
     parts = [f"# Replay of {tr['name']} through {summary['ship']['name']}", "",
              f"Log `{tr['file']}`: {tr['samples']} samples over {tr['duration_s']:.1f} s"
              + (" (from a few seconds before the execute: the approach left out)"
-                if summary.get("from_execute") else "") + "; "
+                if summary.get("from_execute") else "")
+             + (f", replayed in {summary['segments']['windows']} windows of "
+                f"{summary['segments']['length_s']:g} s, each from its own start (the RMSD is "
+                f"the prediction error over that horizon)" if summary.get("segments") else "")
+             + "; "
              f"recognised as **{m['kind']}** (execute at {m['t_execute_s']:.1f} s). "
              f"Model `{summary['ship']['model']}` driven by the logged rudder and propeller "
              f"from the initial state {_initial_state_text(summary['initial_state'])}; "
@@ -227,7 +231,10 @@ def replay_terminal(summary: dict) -> str:
     r = summary["rmsd"]
     lines = [f"{summary['ship']['name']} — replay of {summary['trial']['name']} "
              f"({summary['manoeuvre']['kind']}"
-             + (", from the execute" if summary.get("from_execute") else "") + ")",
+             + (", from the execute" if summary.get("from_execute") else "")
+             + (f", in {summary['segments']['windows']} windows of "
+                f"{summary['segments']['length_s']:g} s" if summary.get("segments") else "")
+             + ")",
              f"  RMSD position  {fmt_cell(r.get('position_m')):>10} m",
              f"  RMSD heading   {fmt_cell(r.get('heading_deg')):>10} deg",
              f"  RMSD speed     {fmt_cell(r.get('speed_mps'), 3):>10} m/s"]

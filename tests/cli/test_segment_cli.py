@@ -30,3 +30,30 @@ def test_a_segmented_log_is_one_trial_on_the_terminal_and_in_the_report(tmp_path
     assert r.returncode == 0, r.stderr
     figures = sorted(p.name for p in (run / "report" / "figures").iterdir())
     assert [f for f in figures if f.endswith("-fit.png")] == ["01-identify-current-turning-fit.png"]
+
+
+def test_a_replay_in_windows_restarts_each_from_its_own_start(tmp_path):
+    """``simulate --trial LOG --segment S``: the prediction error over an S-second
+    horizon, each window from the state estimated at its start; one log in the report."""
+    whole, seg = tmp_path / "whole", tmp_path / "seg"
+    base = [sys.executable, "-m", "shipman", "simulate", "ships/kvlcc2.yaml", "--trial",
+            "trials/concealed/current_turning.csv"]
+    for out, extra in ((whole, ["--initial", "estimate"]), (seg, ["--segment", "300"])):
+        p = subprocess.run(base + extra + ["--out", str(out)], cwd=ROOT, capture_output=True,
+                           text=True, timeout=600)
+        assert p.returncode in (0, 1), p.stderr
+    assert "in 5 windows of 300 s" in p.stdout.splitlines()[0]
+    s = json.loads((seg / "summary.json").read_text())
+    w = json.loads((whole / "summary.json").read_text())
+    assert s["segments"]["windows"] == len(s["segments"]["each"]) == 5
+    # the unlogged current drifts the open-loop replay far; restarted windows stay closer
+    assert s["rmsd"]["position_m"] < 0.5 * w["rmsd"]["position_m"]
+    fit = (seg / "fit.csv").read_text().splitlines()
+    assert fit[0].startswith("trial,time_s") and fit[1].startswith("current_turning@0s,")
+    # the first window starts where the whole log does, from the same estimate
+    assert s["segments"]["each"][0]["rmsd"]["position_m"] < w["rmsd"]["position_m"]
+    r = subprocess.run([sys.executable, "-m", "shipman", "report", str(seg)], cwd=ROOT,
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    figures = [p.name for p in (seg / "report" / "figures").iterdir() if p.name.endswith("-fit.png")]
+    assert figures == ["01-replay-current-turning-fit.png"]

@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import copy
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pandas as pd
@@ -188,6 +188,28 @@ class Trial:
             if key in self.channels:
                 data[canon] = _si_to_contract(canon, np.asarray(self.channels[key], float))
         return pd.DataFrame(data)
+
+    def windows(self, length_s: float, min_samples: int = 10) -> list["Trial"]:
+        """The log cut into windows of ``length_s`` [s] from its first sample, each
+        named ``<name>@<start>s`` (start from the log's first sample) with
+        ``meta['segment_of']`` its log's name; a window of fewer than
+        ``min_samples`` samples (the tail) is left out.  Raises InputError for a
+        length that is not positive or that leaves no window."""
+        if not (isinstance(length_s, (int, float)) and math.isfinite(length_s) and length_s > 0):
+            raise InputError(f"--segment: must be > 0 s, got {length_s}")
+        out = []
+        for a in np.arange(self.time[0], self.time[-1], float(length_s)):
+            b = a + float(length_s)
+            if (self.time <= b).sum() - (self.time < a).sum() < min_samples:
+                continue
+            w = self.slice(a, b)
+            w.meta["segment_of"] = self.name
+            out.append(replace(w, name=f"{self.name}@{a - self.time[0]:.0f}s"))
+        if not out:
+            raise InputError(f"--segment {length_s:g}: no window of {min_samples} samples in "
+                             f"the {self.time[-1] - self.time[0]:g}-s log; choose a longer one",
+                             source=self.path)
+        return out
 
     def slice(self, t0=None, t1=None) -> "Trial":
         """The samples with ``t0 <= time <= t1`` [s] (either end may be None).
