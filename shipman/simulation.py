@@ -157,11 +157,12 @@ def replay_summary(ship, trial, rep, recognised, measured, simulated, ship_path=
     })
 
 
-def replay_windows(ship, trial, length_s, environment=None, depth_m=None, initial="estimate"):
-    """Replay each ``length_s`` window of ``trial`` (:meth:`Trial.windows`) from its own
-    start: the state estimated over its first samples (``initial="log"``: its first
-    sample as logged).  The prediction error over a horizon of ``length_s`` restarted
-    every window, as ``identify --segment`` fits it.
+def replay_windows(ship, trial, length_s, environment=None, depth_m=None, initial="estimate",
+                   every_s=None):
+    """Replay each ``length_s`` window of ``trial`` (:meth:`Trial.windows`, one starting
+    every ``every_s``, default back to back) from its own start: the state estimated
+    over its first samples (``initial="log"``: its first sample as logged).  The
+    prediction error over a horizon of ``length_s``, as ``identify --segment`` fits it.
 
     Returns ``(fit frame with a trial column, rmsd over all windows' samples, per-window
     rows {trial, start_s, rmsd}, failures)``.
@@ -170,7 +171,7 @@ def replay_windows(ship, trial, length_s, environment=None, depth_m=None, initia
     import pandas as pd
     from .replay import replay
     frames, rows, fails = [], [], []
-    for w in trial.windows(length_s):
+    for w in trial.windows(length_s, every_s=every_s):
         env = environment.for_trial(w).bind(ship) if environment is not None else None
         rep = replay(ship, w, environment=env, depth_m=depth_m,
                      initial="log" if initial == "log" else "estimate")

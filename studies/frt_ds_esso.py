@@ -52,6 +52,20 @@ def rmsd_table(ship, paths, environment_for=None):
     return rows
 
 
+def horizon_table(ship, paths, environment_for=None, horizon_s=60.0, every_s=30.0):
+    """Per run (from its execute): the position RMSD over a ``horizon_s`` prediction
+    restarted from the logged state every ``every_s`` [m]."""
+    from shipman.identification import prepare_trials
+    from shipman.simulation import replay_windows
+    out = []
+    for p in paths:
+        tr = prepare_trials([read_trial(p, columns=COLUMNS)], from_execute=True)[0]
+        env = environment_for(tr) if environment_for else None
+        _, rmsd, _, _ = replay_windows(ship, tr, horizon_s, environment=env, every_s=every_s)
+        out.append(rmsd["position_m"])
+    return out
+
+
 def print_table(title, rows, header=("run", "position RMSD [m]", "heading RMSD [deg]")):
     print(f"\n### {title}\n")
     print("| " + " | ".join(header) + " |")
@@ -104,12 +118,16 @@ def main(argv=None):
             return None if w is None else Environment.for_ship(identified, [w.with_params(scale=scale)])
     before = rmsd_table(ship, held)
     after = rmsd_table(identified, held, env_for)
-    print_table("Held-out runs: particulars-only vs identified",
-                [(b[0], b[1], a[1], b[2], a[2]) for b, a in zip(before, after)],
-                ("run", "pos before", "pos after", "hdg before", "hdg after"))
+    hb, ha = horizon_table(ship, held), horizon_table(identified, held, env_for)
+    print_table("Held-out runs: particulars-only vs identified (open loop from the execute; "
+                "60-s horizon restarted from the logged state every 30 s)",
+                [(b[0], b[1], a[1], b[2], a[2], h0, h1) for b, a, h0, h1 in zip(before, after, hb, ha)],
+                ("run", "pos before", "pos after", "hdg before", "hdg after",
+                 "60-s pos before", "60-s pos after"))
     print(f"\nheld-out median position RMSD {np.median([b[1] for b in before]):.2f} -> "
           f"{np.median([a[1] for a in after]):.2f} m; heading {np.median([b[2] for b in before]):.1f} -> "
-          f"{np.median([a[2] for a in after]):.1f} deg")
+          f"{np.median([a[2] for a in after]):.1f} deg; 60-s horizon position "
+          f"{np.median(hb):.2f} -> {np.median(ha):.2f} m")
 
     # full scale: the 1979 trial's 35-deg port turn from 7.7 kn (Mikelis & Taylor, Fig. 7)
     from shipman.manoeuvres import Manoeuvre, run_manoeuvre

@@ -103,3 +103,20 @@ def test_a_window_s_last_sample_is_not_a_divergence():
     assert out[0, -1, 0] == pytest.approx(150.0)
     # beyond the rounding it is still no record
     assert np.isnan(_interp_records(np.array([30.1]), rec_t, A)).all()
+
+
+def test_windows_back_to_back_or_overlapping_name_their_start_and_log():
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[1]
+    tr = read_trial(root / "trials" / "concealed" / "current_turning.csv")
+    span = tr.time[-1] - tr.time[0]
+    back = tr.windows(300.0)
+    assert [w.name for w in back][:2] == ["current_turning@0s", "current_turning@300s"]
+    assert len(back) == int(np.ceil(span / 300.0 - 1e-9)) and all(
+        w.meta["segment_of"] == "current_turning" for w in back)
+    over = tr.windows(60.0, every_s=30.0)
+    assert over[1].name == "current_turning@30s"
+    assert over[0].time[-1] - over[0].time[0] == pytest.approx(60.0)
+    assert over[1].time[0] < over[0].time[-1]                # they overlap
+    with pytest.raises(Exception, match="must be > 0"):
+        tr.windows(0.0)

@@ -189,16 +189,21 @@ class Trial:
                 data[canon] = _si_to_contract(canon, np.asarray(self.channels[key], float))
         return pd.DataFrame(data)
 
-    def windows(self, length_s: float, min_samples: int = 10) -> list["Trial"]:
-        """The log cut into windows of ``length_s`` [s] from its first sample, each
-        named ``<name>@<start>s`` (start from the log's first sample) with
+    def windows(self, length_s: float, min_samples: int = 10,
+                every_s: float | None = None) -> list["Trial"]:
+        """The log cut into windows of ``length_s`` [s] starting every ``every_s`` [s]
+        (default ``length_s``: back to back) from its first sample, each named
+        ``<name>@<start>s`` (start from the log's first sample) with
         ``meta['segment_of']`` its log's name; a window of fewer than
         ``min_samples`` samples (the tail) is left out.  Raises InputError for a
         length that is not positive or that leaves no window."""
         if not (isinstance(length_s, (int, float)) and math.isfinite(length_s) and length_s > 0):
             raise InputError(f"--segment: must be > 0 s, got {length_s}")
+        step = float(length_s if every_s is None else every_s)
+        if not step > 0:
+            raise InputError(f"window step must be > 0 s, got {every_s}")
         out = []
-        for a in np.arange(self.time[0], self.time[-1], float(length_s)):
+        for a in np.arange(self.time[0], self.time[-1], step):
             b = a + float(length_s)
             if (self.time <= b).sum() - (self.time < a).sum() < min_samples:
                 continue
