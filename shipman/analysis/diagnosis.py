@@ -134,9 +134,10 @@ def _signature(tr, S, a, b, ch):
         lin = np.hypot(ex - np.polyval(px, t), ey - np.polyval(py, t))
         span = np.ptp(np.unwrap(tr.psi[a:b]))
         if np.sqrt(np.mean(lin ** 2)) < 0.3 * np.sqrt(np.mean(ex ** 2 + ey ** 2)):
-            return (f"secular drift of the track {math.hypot(px[0], py[0]):.3g} m/s towards "
-                    f"{math.degrees(math.atan2(py[0], px[0])) % 360:03.0f} deg over "
-                    f"{math.degrees(span):.0f} deg of heading change")
+            # no rate or direction here: this is what the fitted coefficients left over, not
+            # the drift itself (they absorb part of it), and an effect's estimate says that
+            return (f"secular drift of the track over {math.degrees(span):.0f} deg of heading "
+                    f"change (a current or a steady push)")
         return "position error growing with time" if abs(ex[-1]) + abs(ey[-1]) > abs(ex[0]) + abs(ey[0]) \
             else "position error, local"
     e = np.degrees(tr.psi[a:b] - S[a:b, IPSI])

@@ -93,6 +93,9 @@ def test_concealed_effect_is_found(case, tmp_path):
             assert std < tol, (e["name"], key, got, std)
             assert abs(err) < 4 * std + 0.2 * tol, (e["name"], key, got, value, std)
     assert d["mismatch"]
+    # one story, one set of numbers: a window's signature names the kind of misfit the
+    # coefficients left, never a drift rate that would contradict the effect's estimate
+    assert all("m/s" not in w["signature"] for w in d["mismatch"] + d["remaining"])
     jumps = truth.get("gps_jumps")
     n_samples = sum(sum(1 for _ in open(CASES / f)) - 1
                     for f in truth.get("trials") or [f"{case}.csv"])
