@@ -8,7 +8,7 @@ command: identify
 ships:
   - ../ships/esso_190k.yaml
 trials:
-  - ../trials/tran2014/*.csv
+  - ../trials/tran2014/turning.csv
 group: each                  # one job per ship and trial (joint: all trials of a ship at once)
 options:
   params: Yccd,Nccd          # the rudder terms, as the Tran et al. (2014) sensitivity ranks them

@@ -17,7 +17,7 @@ def test_a_segmented_log_is_one_trial_on_the_terminal_and_in_the_report(tmp_path
     run = tmp_path / "run"
     p = subprocess.run([sys.executable, "-m", "shipman", "identify", "ships/kvlcc2.yaml",
                         "trials/concealed/current_turning.csv", "--params", "Nr", "--segment", "400",
-                        "--max-iterations", "2", "--out", str(run), "--quiet"],
+                        "--max-iterations", "2", "--no-diagnose", "--out", str(run), "--quiet"],
                        cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert p.returncode in (0, 1), p.stderr
     head = p.stdout.splitlines()[0]

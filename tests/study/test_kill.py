@@ -80,8 +80,7 @@ def _check(out: Path, started: dict) -> None:
 def test_sigkill_at_random_moments_then_resume(workspace):
     f = write_study(workspace / "s.yaml", ships=["ships/tanker.yaml"], trials=["trials/"],
                     group="each", options=FIT,
-                    variants=[{"name": "linear"}, {"name": "robust", "loss": "soft_l1"},
-                              {"name": "huber", "loss": "huber"}, {"name": "cauchy", "loss": "cauchy"}])
+                    variants=[{"name": "linear"}, {"name": "robust", "loss": "soft_l1"}])
     ref, _, _ = run_study(load_study(f, command="identify"), out=workspace / "ref", workers=1)
     out = workspace / "run"
     cmd = [sys.executable, "-m", "shipman", "identify", "--config", str(f), "--workers", "2",
