@@ -80,17 +80,32 @@ def _check(out: Path, started: dict) -> None:
 def test_sigkill_at_random_moments_then_resume(workspace):
     f = write_study(workspace / "s.yaml", ships=["ships/tanker.yaml"], trials=["trials/"],
                     group="each", options=FIT,
-                    variants=[{"name": "linear"}, {"name": "robust", "loss": "soft_l1"}])
+                    # four variants: enough jobs that a resumed run still has some to do
+                    variants=[{"name": "linear"}, {"name": "robust", "loss": "soft_l1"},
+                              {"name": "huber", "loss": "huber"}, {"name": "cauchy", "loss": "cauchy"}])
     ref, _, _ = run_study(load_study(f, command="identify"), out=workspace / "ref", workers=1)
     out = workspace / "run"
     cmd = [sys.executable, "-m", "shipman", "identify", "--config", str(f), "--workers", "2",
            "--out", str(out), "--quiet"]
-    # the kill moments scale with how long the study takes here (start-up included), so
-    # that the kills land inside it on a fast machine as on a slow one
+    # the kill moments scale with how long the study takes here, so that they land
+    # inside the jobs on a fast machine as on a slow one: the start-up (until the first
+    # job is done) and the time per job, from one uninterrupted run
+    timed = workspace / "timed"
     t0 = time.monotonic()
-    subprocess.run(cmd[:-2] + [str(workspace / "timed"), "--quiet"], capture_output=True, timeout=300,
-                   check=True)
+    first = None
+    proc = subprocess.Popen(cmd[:-2] + [str(timed), "--quiet"], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    while proc.poll() is None:
+        jobs = work_path(timed) / "jobs"
+        if first is None and jobs.is_dir() and any(not d.name.startswith(".") for d in jobs.iterdir()):
+            first = time.monotonic() - t0
+        time.sleep(0.02)
+    assert proc.returncode == 0
     whole = time.monotonic() - t0
+    n_jobs = len(read_json(timed / "state.json")["jobs"])
+    startup = first if first is not None else 0.5 * whole
+    per_job = max(whole - startup, 0.1) / n_jobs
+    print(f"study {whole:.1f} s, first job after {startup:.1f} s, {n_jobs} jobs")
     rng = random.Random(SEED)
     started: dict = {}
     kills = 0
@@ -98,7 +113,9 @@ def test_sigkill_at_random_moments_then_resume(workspace):
         proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.DEVNULL,
                                 stderr=subprocess.PIPE)
         try:
-            proc.wait(timeout=rng.uniform(0.3, 0.9) * whole)
+            # anywhere from the start-up to the end of the jobs still to do
+            left = n_jobs - len(started)
+            proc.wait(timeout=rng.uniform(0.3, 0.9) * startup + rng.uniform(0.0, 0.6) * left * per_job)
             assert proc.returncode == 0, proc.stderr.read().decode()
             break                                  # finished before its kill
         except subprocess.TimeoutExpired:
