@@ -245,13 +245,15 @@ def replay_to_run(ship_path, trial_path, columns=None, out=None, argv=None, envi
     sim_trial = replace(trial, time=trial.time[ok], x=S[ok, IX], y=S[ok, IY], psi=S[ok, IPSI],
                         delta=trial.delta[ok], n=trial.n[ok],
                         channels={"u": S[ok, 0], "v": S[ok, 1], "r": S[ok, 2]})
-    simulated = measured_measures(sim_trial, rec) if ok.sum() > 3 else {}
+    # windows do not run the whole manoeuvre: no simulated measures for them
+    simulated = measured_measures(sim_trial, rec) if ok.sum() > 3 and not segment_s else {}
     summary = replay_summary(ship, trial, rep, rec, measured, simulated, ship_path,
                              environment=environment)
     summary["from_execute"] = bool(from_execute)
-    frame = rep.frame(0)
     summary["segments"] = None
-    if segment_s:
+    if not segment_s:
+        frame = rep.frame(0)
+    else:
         frame, rmsd, rows, fails = replay_windows(ship, trial, segment_s, environment=environment,
                                                   depth_m=depth_m, initial=initial)
         summary.update(jsonable({
@@ -261,7 +263,6 @@ def replay_to_run(ship_path, trial_path, columns=None, out=None, argv=None, envi
                                  "the state estimated over its first samples")},
             "segments": {"length_s": float(segment_s), "logs": 1, "windows": len(rows),
                          "window_of": {r["trial"]: trial.name for r in rows}, "each": rows}}))
-        summary["measures"]["simulated"] = {}      # no window runs the whole manoeuvre
     add_replay_record(summary, ship, trial)
     inputs = [ship_path, trial_path] + ([columns] if isinstance(columns, (str, Path)) else [])
     with RunDir(out, command="simulate", argv=argv, inputs=inputs,
