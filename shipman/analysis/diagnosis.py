@@ -32,8 +32,9 @@ The diagnosis of an identification (:func:`diagnose`):
    up to :data:`MAX_EFFECTS`; the last fit holds every chosen effect and the
    coefficients jointly, and the verdict names them in the order they were
    added (``current+rudder_bias``).  Then two backward steps on that joint
-   fit: a richer effect gives way to the simpler one it nests when they fit
-   alike or the robust Wald test cannot tell them apart (:func:`_simplify`),
+   fit: a richer effect gives way to the simpler one it nests unless its extra
+   parameters pass the claim rule above against the simpler (BIC and RMSD or
+   prior, and the robust Wald test of the nesting; :func:`_simplify`),
    and an effect that no longer passes the robust Wald test beside the others
    is removed and the rest re-fitted (:func:`_eliminate`);
 6. **says it**, with the estimates, their uncertainty and what each effect
@@ -186,6 +187,22 @@ def _rel_drop(a, b):
     if a is None or b is None or a <= 0:
         return 0.0
     return (a - b) / a
+
+
+def _improvement(before: dict, after: dict) -> float:
+    """The larger relative drop of position or heading RMSD from ``before`` to ``after``."""
+    return max(_rel_drop(before.get("position_m"), after.get("position_m")),
+               _rel_drop(before.get("heading_deg"), after.get("heading_deg")))
+
+
+def _earns(delta_bic: float, before: dict, after: dict, prior_gain: float) -> bool:
+    """Whether added parameters earn their place: BIC lower by :data:`MIN_DELTA_BIC`
+    and either the RMSD of position or heading lower by :data:`MIN_IMPROVEMENT` or
+    the coefficients nearer their prior by :data:`MIN_DELTA_BIC`.  The one rule for
+    an effect added to a model and for a richer effect kept over the simpler one it
+    nests (its extra parameters must earn their place as an effect does)."""
+    return delta_bic >= MIN_DELTA_BIC and (_improvement(before, after) >= MIN_IMPROVEMENT
+                                           or prior_gain >= MIN_DELTA_BIC)
 
 
 # --------------------------------------------------------------------------- the result
@@ -399,9 +416,9 @@ def _simplify(union, race, model, k_model, chosen, steps, cands, rows, m, max_it
               loss, progress):
     """A backward step: each chosen effect that nests a simpler one (a tidal current a
     constant one, a compass deviation a constant heading bias) is replaced by the
-    simpler when the joint fit with it is within :data:`SIMILAR_BIC` of the richer's
-    or better, or when the richer one's extra parameters cannot be told from the
-    simpler (robust Wald test of the nesting at :data:`WALD_LEVEL`).  Forward selection alone cannot see this: the richer effect may win
+    simpler unless the richer one's extra parameters earn their place as an effect
+    does (:func:`_earns`: BIC, and RMSD or prior) and can be told from the simpler
+    (robust Wald test of the nesting at :data:`WALD_LEVEL`).  Forward selection alone cannot see this: the richer effect may win
     its round only because it soaked up part of an effect added later.  Returns the
     (possibly new) final task and its parameter count; ``chosen``, ``steps`` and
     ``rows`` are updated in place."""
@@ -425,26 +442,42 @@ def _simplify(union, race, model, k_model, chosen, steps, cands, rows, m, max_it
         R = c.simpler[2](n_trials)
         wald = _robust_wald(union, model, c, contrast=R)
         need = float(_chi2_quantile(R.shape[0]))
-        bar = model.evaluation.chi2 + SIMILAR_BIC - (k_s - k_model) * math.log(m)
+        richer = aggregate_rmsd(union.rmsd_of(model.evaluation))
+        prior_richer = _prior_penalty(union, model)
         task = Task(x, cols, label=s.name, max_iterations=max_iterations)
+
+        def richer_earns(t, chi2_drop=0.0):
+            """Whether the richer keeps its place over the simpler at ``t``, were the
+            simpler's chi-square ``chi2_drop`` lower (its RMSD in proportion)."""
+            chi2 = t.evaluation.chi2
+            shrink = math.sqrt(max(chi2 - chi2_drop, 0.0) / chi2) if chi2 > 0 else 1.0
+            rmsd = {k: v * shrink for k, v in aggregate_rmsd(union.rmsd_of(t.evaluation)).items()}
+            d = _bic(chi2 - chi2_drop, k_s, m) - _bic(model.evaluation.chi2, k_model, m)
+            return wald >= need and _earns(d, rmsd, richer, _prior_penalty(union, t) - prior_richer)
+
         with progress.stage("simplification", f"{s.name} instead of {c.name}"):
-            def prune(active, bar=bar):
+            def prune(active):
+                # stopped early only where the richer keeps its place even if the simpler
+                # lowered chi-square by twice what it still expects
                 for t in active:
-                    if wald >= need and t.evaluation is not None and not t.done and \
-                            t.evaluation.chi2 - 2.0 * t.predicted > bar:
+                    if t.evaluation is not None and not t.done and \
+                            richer_earns(t, 2.0 * t.predicted):
                         t.done, t.message = True, "stopped: it cannot fit as well as " + c.name
             solve_lockstep(union, [task], loss=loss, progress=progress, prune=prune)
         d = _bic(task.evaluation.chi2, k_s, m) - _bic(model.evaluation.chi2, k_model, m)
-        simpler = d < SIMILAR_BIC or wald < need
+        simpler = not richer_earns(task)
         rows.append({"name": s.name, "round": "simplification", "instead_of": c.name,
                      "parameters": race.k(s), "delta_bic_vs_richer": -d,
                      "wald_richer_vs_simpler": wald, "wald_needed": need,
+                     "rmsd_after": aggregate_rmsd(union.rmsd_of(task.evaluation)),
                      "fitted": True, "chi2": task.evaluation.chi2, "fit": task.message,
                      "iterations": task.iterations, "chosen_instead": simpler})
         if simpler:
             chosen[i] = s
             steps[i] = dict(steps[i], name=s.name, delta_bic=steps[i]["delta_bic"] - d,
                             simpler_than=c.name)
+            if i == len(chosen) - 1:    # the last step's "after" is this joint fit
+                steps[i]["rmsd_after"] = rows[-1]["rmsd_after"]
             model, k_model = task, k_s
     return model, k_model
 
@@ -604,11 +637,9 @@ def _claim(union, race, model, k_model, c, task, table, m, max_iterations, loss,
     bic = _bic(task.evaluation.chi2, k_model + race.k(c), m)
     before = aggregate_rmsd(union.rmsd_of(model.evaluation))
     after = aggregate_rmsd(union.rmsd_of(task.evaluation))
-    imp = max(_rel_drop(before.get("position_m"), after.get("position_m")),
-              _rel_drop(before.get("heading_deg"), after.get("heading_deg")))
     prior_gain = _prior_penalty(union, model) - _prior_penalty(union, task)
     row.update(delta_bic=bic0 - bic, prior_penalty_drop=prior_gain)
-    if not (bic0 - bic >= MIN_DELTA_BIC and (imp >= MIN_IMPROVEMENT or prior_gain >= MIN_DELTA_BIC)):
+    if not _earns(bic0 - bic, before, after, prior_gain):
         return None
     wald = _robust_wald(union, task, c)
     need = float(_chi2_quantile(race.k(c)))

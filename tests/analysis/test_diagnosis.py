@@ -148,8 +148,6 @@ def test_truth_files_are_not_read_by_the_tool():
 #: the left-over model error is explained as a little more than the truth (strict xfail:
 #: they pass once the diagnosis tells model error from an effect)
 AUTO_LIMITS = {
-    "current_zigzag_latlon": "a nearly constant tidal current (start and end within 0.03 m/s "
-                             "and 9 deg) instead of the constant one",
     "wind_unlogged": "the wind within 2 %, and a 0.02 m/s current on top",
 }
 
