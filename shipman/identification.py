@@ -255,7 +255,8 @@ def identify_to_run(ship_path, trial_paths, params="auto", method="batch-lm", ob
         from .analysis.diagnosis import diagnose as run_diagnosis
         diag = run_diagnosis(problem, initial=ev_init, loss=loss, max_iterations=max_iterations,
                              progress=progress,
-                             coefficients_only=None if method == "batch-lm" else res)
+                             coefficients_only=None if method == "batch-lm" else res,
+                             spare=[c for c in candidates if c not in names])
         res = diag.coefficients_only
     per = []
     # the windows of a segmented log are parts of one trial: a fit to each 30-s window

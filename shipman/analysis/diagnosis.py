@@ -36,7 +36,9 @@ The diagnosis of an identification (:func:`diagnose`):
    parameters pass the claim rule above against the simpler (BIC and RMSD or
    prior, and the robust Wald test of the nesting; :func:`_simplify`),
    and an effect that no longer passes the robust Wald test beside the others
-   is removed and the rest re-fitted (:func:`_eliminate`);
+   is removed and the rest re-fitted (:func:`_eliminate`); last, an effect
+   added after the first is not claimed when as many coefficients that are not
+   fitted explain it as well (model error of the fitted set, :func:`_model_error`);
 6. **says it**, with the estimates, their uncertainty and what each effect
    bought, and says as plainly what remains: residual windows still above the
    noise after the chosen effects (where, with their signature) make the
@@ -333,13 +335,15 @@ def _finish_task(union, task, max_iterations, loss, progress, pruned=False, bar=
 
 # --------------------------------------------------------------------------- diagnose
 def diagnose(problem: FitProblem, initial=None, loss="linear", max_iterations=50,
-             progress=None, coefficients_only=None) -> Diagnosis:
+             progress=None, coefficients_only=None, spare=()) -> Diagnosis:
     """Fit the coefficients and diagnose what they leave unexplained (module docstring).
 
     ``problem``: the coefficients-only problem; ``initial``: an evaluation at
     its start with the Jacobian, if one was made; ``coefficients_only``: a
     coefficients-only fit already made (another method), from whose optimum
-    the diagnosis starts.
+    the diagnosis starts; ``spare``: the model's coefficients that are not
+    fitted, which may explain an added effect as model error instead
+    (:func:`_model_error`).
     """
     progress = as_progress(progress)
     coef = _coefficients_first(problem, initial, coefficients_only, loss, max_iterations, progress)
@@ -405,6 +409,8 @@ def diagnose(problem: FitProblem, initial=None, loss="linear", max_iterations=50
                                    max_iterations, loss, progress)
         model, k_model = _eliminate(union, race, model, k_model, chosen, steps, rows,
                                     max_iterations, loss, progress)
+        model, k_model = _model_error(p0, spare, union, race, model, k_model, chosen, steps,
+                                      rows, m, max_iterations, loss, progress)
     if not chosen:      # the coefficients alone are the answer: converge them
         with progress.stage("refinement", "coefficients only"):
             _finish_task(union, coef_task, max_iterations, loss, progress, pruned=True)
@@ -509,6 +515,82 @@ def _eliminate(union, race, model, k_model, chosen, steps, rows, max_iterations,
                      "removed": True, "fit": task.message, "iterations": task.iterations})
         del chosen[i], steps[i]
         model, k_model = task, k_model - race.k(weakest)
+    return model, k_model
+
+
+def _model_error(p0, spare, union, race, model, k_model, chosen, steps, rows, m,
+                 max_iterations, loss, progress):
+    """A backward step on the effects added after the first: could as many coefficients
+    that are not fitted explain it as well?  The fitted set was chosen where the first
+    effect dominated the residual (``--params auto`` ranks the sensitivities at the ship
+    file's values); what is left after that effect is often the hull model's own error,
+    which a small effect can absorb.  For each such effect (the last added first) the
+    spare coefficients are scored at the joint fit without it (the score test, the
+    model's directions projected out), the ``k`` best (``k`` its parameter count) are
+    fitted in its place with their prior, and when that fit comes within
+    :data:`SIMILAR_BIC` of the effect's (same parameter count, both with the prior
+    penalty) the effect is not claimed: it is removed, the rest refitted, and the
+    coefficients that would explain it are said (``round: model error`` in the
+    candidates; :func:`_remaining_text`)."""
+    spare = [n for n in spare if n not in p0.coefficients]
+    for c in [c for c in chosen[1:]][::-1] if spare else []:
+        others = [o for o in chosen if o is not c]
+        k_c = race.k(c)
+        wide = p0.with_effects([o.block() for o in others]).with_coefficients(
+            list(p0.coefficients) + spare)
+        x0 = wide.embed(model.x, union)
+        with progress.stage("model error", f"{c.name} or {len(spare)} coefficients not fitted"):
+            ev = wide.evaluate([Request(x0, columns=wide.all_columns())])[0]
+        sp = np.array([wide.names.index(n) for n in spare], int)
+        rest = np.setdiff1d(wide.all_columns(), sp)
+        Js = ev.J * wide.scale[None, :]
+        Q, _ = np.linalg.qr(Js[:, rest])
+        rp = ev.r - Q @ (Q.T @ ev.r)
+        Je = Js[:, sp] - Q @ (Q.T @ Js[:, sp])
+        nn = np.einsum("ij,ij->j", Je, Je)
+        drop = np.where(nn > 0, (Je.T @ rp) ** 2 / np.where(nn > 0, nn, 1.0), 0.0)
+        top = [spare[i] for i in np.argsort(-drop)[:k_c] if drop[i] > 0]
+        if not top:
+            continue
+        cols = [spare.index(n) for n in top]
+        coef, *_ = np.linalg.lstsq(Je[:, cols], -rp, rcond=None)
+        predicted = float(rp @ rp - np.sum((rp + Je[:, cols] @ coef) ** 2))
+        # rp @ rp: the chi-square without the effect once the rest is refitted (linearised)
+        row = {"name": c.name, "round": "model error", "coefficients_instead": top,
+               "predicted_chi2": float(rp @ rp) - predicted,
+               "chi2_with_effect": model.evaluation.chi2}
+        rows.append(row)
+        bar = model.evaluation.chi2 + SIMILAR_BIC
+        if float(rp @ rp) - 2.0 * predicted > bar:
+            row.update(removed=False, fit="not fitted: the coefficients cannot come near")
+            continue
+        narrow = wide.with_coefficients(list(p0.coefficients) + top)
+        task = Task(narrow.embed(x0, wide), narrow.all_columns(), label="coefficients instead",
+                    max_iterations=max_iterations)
+        with progress.stage("model error", f"{', '.join(top)} instead of {c.name}"):
+            def prune(active):
+                for t in active:
+                    if not t.done and t.evaluation.chi2 - 2.0 * t.predicted > bar:
+                        t.done, t.message = True, "stopped: it cannot fit as well as " + c.name
+            solve_lockstep(narrow, [task], loss=loss, progress=progress, prune=prune)
+        shift = narrow.prior_residuals(task.x)[len(p0.coefficients):]
+        alike = task.evaluation.chi2 < bar
+        row.update(chi2=task.evaluation.chi2, fit=task.message, iterations=task.iterations,
+                   removed=alike, prior_sigmas={n: float(z) for n, z in zip(top, shift)},
+                   params=",".join(list(p0.coefficients) + top),
+                   rmsd_after=aggregate_rmsd(narrow.rmsd_of(task.evaluation)))
+        if not alike:
+            continue
+        drop_cols = np.asarray(union.effect_columns(c.name), int)
+        x = model.x.copy()
+        x[drop_cols] = union.x_init[drop_cols]
+        keep = np.array(sorted(set(model.columns.tolist()) - set(drop_cols.tolist())), int)
+        refit = Task(x, keep, label=f"without {c.name}", max_iterations=max_iterations)
+        with progress.stage("model error", f"without {c.name}"):
+            solve_lockstep(union, [refit], loss=loss, progress=progress)
+        i = chosen.index(c)
+        del chosen[i], steps[i]
+        model, k_model = refit, k_model - k_c
     return model, k_model
 
 
@@ -761,6 +843,7 @@ def _conclude(p0, union, coef_task, model, chosen, steps, rows, outliers, altern
                   remaining=remaining, alternatives=alternatives, flags=_flags(prob, fr))
     if not complete:
         d.unexplained = _remaining_text(red, remaining)
+    d.unexplained = " ".join(t for t in (d.unexplained, _model_error_text(rows)) if t)
     d.rmsd_with_outliers = aggregate_rmsd(prob.rmsd_of(ev_final, with_outliers=True))
     return d
 
@@ -807,6 +890,24 @@ def _remaining_text(red, remaining) -> str:
                                  f"({w['signature']})" for w in remaining[:4]))
     return "; ".join(parts) + ". The verdict is a partial explanation: something outside the " \
         "catalogue, or a model-form limitation, remains."
+
+
+def _model_error_text(rows) -> str:
+    """The effects :func:`_model_error` did not claim, and the coefficients instead."""
+    out = []
+    for r in rows:
+        if r.get("round") != "model error" or not r.get("removed"):
+            continue
+        moved = ", ".join(f"{n} by {z:+.2g} prior sigma" for n, z in r["prior_sigmas"].items())
+        rm = r["rmsd_after"]
+        out.append(f"The {r['name']} that forward selection added is not claimed: the "
+                   f"coefficients {', '.join(r['coefficients_instead'])}, which were not fitted, "
+                   f"explain the same misfit as well ({moved}; chi-square {r['chi2']:.4g} "
+                   f"against {r['chi2_with_effect']:.4g} with the {r['name']}; position RMSD "
+                   f"{rm['position_m']:.3g} m, heading {rm['heading_deg']:.3g} deg): model error "
+                   f"of the fitted coefficient set, not an effect. To fit them: "
+                   f"--params {r['params']}.")
+    return " ".join(out)
 
 
 def _unexplained(chi0, m, n0, mismatch, table) -> str:

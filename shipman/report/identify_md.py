@@ -73,6 +73,8 @@ def identify_markdown(summary: dict, timing: dict | None = None) -> str:
         if d["verdict"] == "none":
             parts += [d.get("unexplained") or "The fitted coefficients explain the recordings to the "
                       "noise level: no effect from the catalogue improves the fit enough to be claimed.", ""]
+        elif d.get("unexplained"):      # what the chosen effects leave, whatever the verdict
+            parts += [f"**Not a full explanation.** {d['unexplained']}", ""]
         if d.get("candidates"):
             rows = []
             for c in d["candidates"]:
@@ -144,6 +146,8 @@ def identify_terminal(summary: dict, timing: dict | None = None) -> str:
         lines.append(f"  diagnosis: {d['verdict']}")
         for e in d["effects"]:
             lines.append(f"    {e['evidence']}")
+        if d["verdict"] != "none" and d.get("unexplained"):
+            lines.append(f"    Not a full explanation. {d['unexplained']}")
     for wmsg in f.get("warnings", []):
         lines.append(f"  warning: {wmsg}")
     return "\n".join(lines)

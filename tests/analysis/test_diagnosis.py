@@ -143,26 +143,42 @@ def test_truth_files_are_not_read_by_the_tool():
         assert "depth_m" not in text or "shallow" not in f.name
 
 
-#: with --params auto the coefficient set is what the sensitivity picks, not what the
-#: generator perturbed; where the picked set cannot express the generator's change,
-#: the left-over model error is explained as a little more than the truth (strict xfail:
-#: they pass once the diagnosis tells model error from an effect)
-AUTO_LIMITS = {
-    "wind_unlogged": "the wind within 2 %, and a 0.02 m/s current on top",
-}
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize("case", _case_params(CASE_NAMES, AUTO_LIMITS))
+@pytest.mark.parametrize("case", CASE_NAMES)
 def test_the_defaults_name_the_concealed_effect(case, tmp_path):
     """What a user runs, ``shipman identify SHIP TRIAL...``: the verdict is the
     truth's, with the coefficients --params auto chose (an effect leading the race
-    with an implausible estimate does not stop the right one)."""
+    with an implausible estimate does not stop the right one; model error of the
+    chosen set is not taken for a second effect)."""
     t = _truth(case)
     files = [CASES / f for f in t.get("trials") or [f"{case}.csv"]]
     summary, _ = identify_to_run(ROOT / "ships" / t["ship"], files, per_trial=False,
                                  out=tmp_path / case)
     assert summary["diagnosis"]["verdict"] == t["verdict"], summary["diagnosis"]["candidates"]
+
+
+@pytest.mark.slow
+def test_a_second_effect_that_unfitted_coefficients_explain_is_model_error(tmp_path):
+    """wind_unlogged with --params auto: the sensitivity at the ship file's values, where
+    the unlogged wind dominates, picks k0 and xR, not the Nr the generator changed.
+    After the wind, a 0.02 m/s current lowers the misfit (heading RMSD by 28 %), but Nr
+    and one more coefficient fitted in its place do far better: the current is not
+    claimed, and the user is told which coefficients to fit."""
+    t = _truth("wind_unlogged")
+    summary, path = identify_to_run(ROOT / "ships" / t["ship"], [CASES / "wind_unlogged.csv"],
+                                    per_trial=False, out=tmp_path / "run")
+    d = summary["diagnosis"]
+    assert d["verdict"] == "wind"
+    row = next(r for r in d["candidates"] if r["round"] == "model error")
+    assert row["name"] == "current" and row["removed"] and "Nr" in row["coefficients_instead"]
+    assert row["chi2"] < row["chi2_with_effect"]
+    assert row["rmsd_after"]["position_m"] < summary["rmsd"]["final"]["position_m"]
+    assert not d["complete"] and f"--params {row['params']}" in d["unexplained"]
+    assert row["params"].startswith(",".join(summary["fit"]["coefficients"]) + ",")
+    assert "Not a full explanation." in (path / "summary.md").read_text()
+    w = d["effects"][0]["parameters"]
+    assert w["speed_mps"] == pytest.approx(18.0, rel=0.02)
+    assert w["from_deg"] == pytest.approx(250.0, abs=2.0)
 
 
 def _declaring(waves_list):
