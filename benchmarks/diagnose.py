@@ -83,16 +83,30 @@ def cases(auto=False) -> dict:
     return out
 
 
+def _env(code_root: Path) -> dict:
+    return dict(os.environ, PYTHONPATH=str(code_root))
+
+
+def _inputs(args) -> list[str]:
+    """The case's arguments with this checkout's input files as absolute paths: both
+    sides of an A/B read the same ships and trials."""
+    return [str(ROOT / a) if not a.startswith("-") and (ROOT / a).exists() else a for a in args]
+
+
 def run_case(args, code_root: Path, timeout: float) -> dict:
-    """One identify run in a fresh process; wall/CPU from outside, the rest from summary.json."""
+    """One identify run in a fresh process; wall/CPU from outside, the rest from summary.json.
+
+    ``python -m`` puts its working directory first on ``sys.path``, ahead of
+    ``PYTHONPATH``: each side runs in its own code's root, or a baseline would run
+    this checkout's code."""
     out = Path(tempfile.mkdtemp(prefix="shipman-bench-")) / "run"
-    env = dict(os.environ, PYTHONPATH=str(code_root))
-    cmd = [sys.executable, "-m", "shipman", "identify", *args, "--out", str(out), "--quiet"]
+    cmd = [sys.executable, "-m", "shipman", "identify", *_inputs(args), "--out", str(out),
+           "--quiet"]
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     try:
-        proc = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True,
-                              timeout=timeout)
+        proc = subprocess.run(cmd, cwd=code_root, env=_env(code_root), capture_output=True,
+                              text=True, timeout=timeout)
         timed_out = False
     except subprocess.TimeoutExpired:
         proc, timed_out = None, True
@@ -186,9 +200,10 @@ def warm_up(code_root: Path) -> float:
     returns the seconds that took (near zero with a warm cache)."""
     out = Path(tempfile.mkdtemp(prefix="shipman-bench-warm-")) / "run"
     t0 = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "shipman", "simulate", "ships/kvlcc2.yaml", "--trial",
-                    "trials/concealed/current_turning.csv", "--initial", "log", "--out", str(out)],
-                   cwd=ROOT, env=dict(os.environ, PYTHONPATH=str(code_root)), capture_output=True)
+    subprocess.run([sys.executable, "-m", "shipman", "simulate",
+                    *_inputs(["ships/kvlcc2.yaml", "--trial", "trials/concealed/current_turning.csv"]),
+                    "--initial", "log", "--out", str(out)],
+                   cwd=code_root, env=_env(code_root), capture_output=True)
     return time.perf_counter() - t0
 
 
