@@ -234,6 +234,8 @@ def main(argv=None):
     base_root = worktree(args.baseline_rev) if args.baseline_rev else None
     results, baseline = {}, {}
     warm = warm_up(ROOT)
+    if base_root is not None:
+        warm_up(base_root)      # the baseline's own kernel cache, before its first case
     try:
         for name in chosen:
             case_args = all_cases[name][0]

@@ -79,10 +79,16 @@ def identify_markdown(summary: dict, timing: dict | None = None) -> str:
             rows = []
             for c in d["candidates"]:
                 ra = c.get("rmsd_after") or {}
-                rows.append((c["name"], _g(c.get("predicted_chi2_drop")), _g(c.get("delta_bic")),
+                name = c["name"]
+                if c.get("instead_of"):
+                    name = f"{name} instead of {c['instead_of']}"
+                elif c.get("coefficients_instead"):
+                    name = f"{', '.join(c['coefficients_instead'])} instead of {name}"
+                rows.append((c["round"], name, _g(c.get("predicted_chi2_drop")), _g(c.get("delta_bic")),
                              fmt_cell(ra.get("position_m")), fmt_cell(ra.get("heading_deg"))))
-            parts += ["Candidates (score test, then full fits of the plausible ones):", "",
-                      md_table(("effect", "predicted χ² drop", "ΔBIC", "position RMSD [m]", "heading RMSD [deg]"), rows), ""]
+            parts += ["Candidates (score test, then full fits of the plausible ones), by round:", "",
+                      md_table(("round", "effect", "predicted χ² drop", "ΔBIC", "position RMSD [m]",
+                                "heading RMSD [deg]"), rows), ""]
         if d.get("mismatch"):
             parts += ["Where simulation and recording disagreed (coefficients only):", "",
                       md_table(("trial", "channel", "from [s]", "to [s]", "signature"),
