@@ -295,6 +295,49 @@ def asymptotic_drift_integrals(chi, seg: Segments):
     return fx.sum(-1), fy.sum(-1), (seg.xm * fy - seg.ym * fx).sum(-1)
 
 
+@dataclass(frozen=True)
+class DriftPieces:
+    """:func:`asymptotic_drift_integrals` of one waterline, exactly, as pieces in ``chi``.
+
+    A segment is lit while ``k_hat . n < 0``, so the lit set changes only where
+    ``chi`` is a segment normal's direction plus or minus 90 deg; between two such
+    breakpoints each integral is a quadratic form in ``(cos chi, sin chi)``.
+    ``start`` [rad], increasing in [0, 2 pi): where each piece begins (the last
+    runs on to the first plus 2 pi); ``coef (n, 3, 3)``: for GX, GY, GN the
+    factors of ``cos^2 chi``, ``cos chi sin chi``, ``sin^2 chi``.  The same sums as
+    the segment loop, regrouped: one lookup and nine products per angle instead
+    of a pass over the segments (the replay's cost for a ship in waves).
+    """
+
+    start: np.ndarray
+    coef: np.ndarray
+
+
+def drift_pieces(seg: Segments) -> DriftPieces:
+    """The pieces of :class:`DriftPieces` for the waterline ``seg``."""
+    phi = np.arctan2(seg.ny, seg.nx)
+    start = np.unique(np.mod(np.concatenate([phi + 0.5 * np.pi, phi - 0.5 * np.pi]), 2 * np.pi))
+    mid = 0.5 * (start + np.append(start[1:], start[0] + 2 * np.pi))
+    lit = (np.cos(mid)[:, None] * seg.nx + np.sin(mid)[:, None] * seg.ny) < 0.0
+    # (k . n)^2 = kx^2 nx^2 + kx ky 2 nx ny + ky^2 ny^2; fx = -(k . n)^2 dl nx, ...
+    basis = np.stack([seg.nx * seg.nx, 2.0 * seg.nx * seg.ny, seg.ny * seg.ny], axis=-1)
+    ax, ay = -seg.dl * seg.nx, -seg.dl * seg.ny
+    arms = np.stack([ax, ay, seg.xm * ay - seg.ym * ax])            # (3, n_seg)
+    coef = np.einsum("ps,os,sb->pob", lit.astype(float), arms, basis)
+    return DriftPieces(start=start, coef=coef)
+
+
+def drift_integrals_from_pieces(chi, pieces: DriftPieces):
+    """``(GX, GY, GN)`` of :func:`asymptotic_drift_integrals` from its pieces (same
+    values to rounding); ``chi`` [rad] any shape."""
+    chi = np.asarray(chi, dtype=float)
+    i = np.searchsorted(pieces.start, np.mod(chi, 2 * np.pi), side="right") - 1
+    c = pieces.coef[np.where(i < 0, pieces.start.size - 1, i)]      # (..., 3, 3)
+    kx, ky = np.cos(chi), np.sin(chi)
+    xx, xy, yy = kx * kx, kx * ky, ky * ky
+    return tuple(c[..., o, 0] * xx + c[..., o, 1] * xy + c[..., o, 2] * yy for o in range(3))
+
+
 def _spectral_grid(Tp, n=600):
     wp = 2.0 * np.pi / Tp
     return np.linspace(0.3 * wp, 6.0 * wp, n)
@@ -581,6 +624,7 @@ class Waves(Effect):
                 new.waterline_source = f"generated from L, B, CB = {float(CB):.3f}"
             new.B = B
             new.segments = waterline_segments(X, Y)
+            new.pieces = drift_pieces(new.segments)
             new.finite_draught = bool(block.get("finite_draught", True))
             new._prepare_asymptotic()
             if method == "semi-empirical":
@@ -661,7 +705,7 @@ class Waves(Effect):
             c = np.mod(np.asarray(chi, dtype=float) - tab.chi[0], 2 * np.pi) + tab.chi[0]
             CX, CY, CN = (np.interp(c, tab.chi, col) for col in self._cols)
             return np.stack(np.broadcast_arrays(q * CX / self.L, q * CY / self.L, q * CN), axis=-1)
-        GX, GY, GN = asymptotic_drift_integrals(chi, self.segments)
+        GX, GY, GN = drift_integrals_from_pieces(chi, self.pieces)
         if self.method_used == "semi-empirical":
             FX = qx * self.added_resistance_coefficient(chi, speed_mps)
         else:

@@ -44,7 +44,7 @@ STEADY_FORCE, WIND, WAVES = layout.STEADY_FORCE, layout.WIND, layout.WAVES
 EFF_WAVE_DATA, EFF_WAVE_FROM, EFF_WAVE_QX, EFF_WAVE_Q = (
     layout.EFF_WAVE_DATA, layout.EFF_WAVE_FROM, layout.EFF_WAVE_QX, layout.EFF_WAVE_Q)
 WAVE_TABLE, WAVE_SEMI_EMPIRICAL = layout.WAVE_TABLE, layout.WAVE_SEMI_EMPIRICAL
-(WV_METHOD, WV_NSEG, WV_SEG, WV_NOMEGA, WV_OMEGA, WV_NCHI, WV_CHI, WV_L, WV_G, WV_SQRT_GL,
+(WV_METHOD, WV_NPIECE, WV_PIECE, WV_NOMEGA, WV_OMEGA, WV_NCHI, WV_CHI, WV_L, WV_G, WV_SQRT_GL,
  WV_TWO_PI_G, WV_CB, WV_TMAX, WV_E1, WV_E2, WV_COS_E1, WV_COS_E2, WV_INV_25L, WV_A1_BASE,
  WV_RATIO_CB, WV_LOG_CB, WV_K_OMEGA_BAR, WV_D_LO, WV_D_HI, WV_SHAPE, WV_REFLECTION,
  WV_FINE_STERN) = range(len(layout.WAVE_KEYS))
@@ -618,8 +618,8 @@ def _aw_coefficient(omega, alpha, U, d, o):
 @njit(cache=True, fastmath=False, error_model="numpy")
 def _wave_loads(u, psi, frm, qx, q, scale, d, o, buf):
     """Body loads X, Y, N of the mean wave drift: shipman.environment.waves.Waves.forces
-    and Waves.drift_force (encounter_angle; asymptotic_drift_integrals over the
-    waterline segments, the added resistance summed over the block's frequencies, or
+    and Waves.drift_force (encounter_angle; the asymptotic drift integrals from their
+    pieces in chi, the added resistance summed over the block's frequencies, or
     the table's columns interpolated in chi), times the member's scale; ``frm`` the
     member's direction [rad], ``qx``, ``q`` its load factors (layout.EFF_WAVE_QX,
     EFF_WAVE_Q), ``d[o:]`` the effect's block, ``buf`` scratch."""
@@ -635,24 +635,29 @@ def _wave_loads(u, psi, frm, qx, q, scale, d, o, buf):
         FY = q * _interp(c, d, xo, xo + 2 * n, n) / L
         FN = q * _interp(c, d, xo, xo + 3 * n, n)
         return FX * scale, FY * scale, FN * scale
-    # waves.asymptotic_drift_integrals
-    n = int(d[o + WV_NSEG])
-    so = o + int(d[o + WV_SEG])
+    # waves.drift_integrals_from_pieces: the piece that holds chi (binary search, as
+    # np.searchsorted side="right", less one; below the first start, the last piece)
+    n = int(d[o + WV_NPIECE])
+    so = o + int(d[o + WV_PIECE])
+    cm = _mod(chi, 2.0 * PI)
+    lo = 0
+    hi = n
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if d[so + mid] <= cm:
+            lo = mid + 1
+        else:
+            hi = mid
+    i = lo - 1 if lo > 0 else n - 1
+    co = so + n + 9 * i
     kx = math.cos(chi)
     ky = math.sin(chi)
-    for j in range(n):
-        nx = d[so + 2 * n + j]
-        ny = d[so + 3 * n + j]
-        c = kx * nx + ky * ny
-        w = (c * c if c < 0.0 else 0.0) * d[so + 4 * n + j]
-        fx = -w * nx
-        fy = -w * ny
-        buf[j] = fx
-        buf[n + j] = fy
-        buf[2 * n + j] = d[so + j] * fy - d[so + n + j] * fx
-    GX = _pairwise_sum(buf, 0, n)
-    GY = _pairwise_sum(buf, n, n)
-    GN = _pairwise_sum(buf, 2 * n, n)
+    xx = kx * kx
+    xy = kx * ky
+    yy = ky * ky
+    GX = d[co] * xx + d[co + 1] * xy + d[co + 2] * yy
+    GY = d[co + 3] * xx + d[co + 4] * xy + d[co + 5] * yy
+    GN = d[co + 6] * xx + d[co + 7] * xy + d[co + 8] * yy
     if d[o + WV_METHOD] == WAVE_SEMI_EMPIRICAL:
         # Waves.added_resistance_coefficient: sum of C_AW(omega) * weight
         m = int(d[o + WV_NOMEGA])

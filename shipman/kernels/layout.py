@@ -88,13 +88,13 @@ WAVE_TABLE, WAVE_ASYMPTOTIC, WAVE_SEMI_EMPIRICAL = 0, 1, 2
 WAVE_METHODS = {"table": WAVE_TABLE, "asymptotic": WAVE_ASYMPTOTIC,
                 "semi-empirical": WAVE_SEMI_EMPIRICAL}
 #: the header of a waves effect's block in the wave data array (one block per effect,
-#: shared by the members): the method; the number and offset of the waterline segments
-#: (5 arrays of ``n_seg``: midpoints x, y, outward normals x, y, lengths, as
-#: :class:`~shipman.environment.waves.Segments`); of the added resistance's frequencies
+#: shared by the members): the method; the number and offset of the asymptotic drift's
+#: pieces in the encounter angle (:class:`~shipman.environment.waves.DriftPieces`: their
+#: ``n_piece`` starts, then their ``coef`` as ``n_piece`` rows of 9); of the added resistance's frequencies
 #: (2 arrays of ``n_omega``: omega, weight); of the table's encounter angles (4 arrays of
 #: ``n_chi``: chi, then the C_XW, C_YW, C_NW columns at the waves' lambda/L); then the
 #: length and the run constants of :mod:`shipman.physics.added_resistance` for the hull
-WAVE_KEYS = ("method", "n_seg", "seg", "n_omega", "omega", "n_chi", "chi",
+WAVE_KEYS = ("method", "n_piece", "piece", "n_omega", "omega", "n_chi", "chi",
              "L", "g", "sqrt_gL", "two_pi_g", "CB", "T_max", "E1", "E2", "cos_E1", "cos_E2",
              "inv_2_5L", "a1_base", "ratio_087_CB", "log_087_CB", "k_omega_bar", "d_lo", "d_hi",
              "shape_factor", "reflection_factor", "fine_stern")

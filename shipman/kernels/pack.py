@@ -221,9 +221,8 @@ def _wave_block(w) -> tuple[np.ndarray, int]:
         head["n_chi"] = chi.size
         put("chi", [chi] + [np.broadcast_to(np.asarray(c, float), chi.shape) for c in w._cols])
     else:
-        seg = w.segments
-        head["n_seg"] = seg.dl.size
-        put("seg", [seg.xm, seg.ym, seg.nx, seg.ny, seg.dl])
+        head["n_piece"] = w.pieces.start.size
+        put("piece", [w.pieces.start, w.pieces.coef])
     if method == layout.WAVE_SEMI_EMPIRICAL:
         h, g = w.hull, w.g
         omega = np.asarray(w._aw_omega, dtype=float)
@@ -238,7 +237,7 @@ def _wave_block(w) -> tuple[np.ndarray, int]:
             d_lo=d_lo, d_hi=d_hi, shape_factor=4.0 * (1.0 + 28.7 * tr),
             reflection_factor=2.25 / 4.0 * h.L / h.B, fine_stern=1.0 if h.CB <= 0.75 else 0.0)
     block = np.concatenate([np.array([float(head[k]) for k in layout.WAVE_KEYS])] + arrays)
-    return block, max(3 * int(head["n_seg"]), int(head["n_omega"]))
+    return block, int(head["n_omega"])
 
 
 def _wave_rows(w, B):

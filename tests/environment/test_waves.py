@@ -11,9 +11,11 @@ from shipman.analysis.current_estimate import estimate_current_from_turn
 from shipman.engine import Actuators, default_dt, simulate
 from shipman.environment import Environment
 from shipman.environment.waves import (Waves, asymptotic_drift_integrals, bilinear,
-                                       closed_waterline, drift_table_from_mapping,
+                                       closed_waterline, drift_integrals_from_pieces,
+                                       drift_pieces, drift_table_from_mapping,
                                        encounter_angle, finite_draught_factor, ittc_spectrum,
-                                       jonswap, wavelength_from_period, waterline_segments)
+                                       jonswap, wavelength_from_period,
+                                       waterline_from_particulars, waterline_segments)
 from shipman.errors import InputError
 from shipman.io.ship import load_ship
 from shipman.manoeuvres import approach_condition
@@ -45,6 +47,29 @@ def test_asymptotic_drift_on_a_box_is_the_wall_result():
     # in physical units: 1/2 rho g zeta^2 per metre of wall, times the draught factor
     k = 2 * np.pi / 50.0
     assert finite_draught_factor(k, 5.0) == pytest.approx(1 - math.exp(-2 * k * 5.0))
+
+
+@pytest.mark.parametrize("waterline", ["box", "particulars"])
+def test_drift_pieces_are_the_segment_sums(waterline):
+    """The pieces in chi give the segment loop's integrals to rounding: at random angles
+    of any sign and size, at every breakpoint and just either side of it (where a
+    segment turns lit), and on a box whose walls light up all at once."""
+    X, Y = _box() if waterline == "box" else waterline_from_particulars(175.0, 25.4, 0.56)
+    seg = waterline_segments(X, Y)
+    pieces = drift_pieces(seg)
+    assert np.all(np.diff(pieces.start) > 0) and 0 <= pieces.start[0] and pieces.start[-1] < 2 * np.pi
+    s = pieces.start
+    chi = np.concatenate([np.random.default_rng(3).uniform(-20.0, 20.0, 5000), s, s + 1e-12,
+                          s - 1e-12, s + 2 * np.pi, [0.0, math.pi, -math.pi, 2 * math.pi]])
+    want = np.array(asymptotic_drift_integrals(chi, seg))
+    got = np.array(drift_integrals_from_pieces(chi, pieces))
+    force = np.abs(want[:2]).max()         # the moment's scale: that times the half length
+    scale = np.array([[force], [force], [force * np.abs(X).max()]])
+    assert np.all(np.abs(got - want) <= 1e-13 * scale)
+    # the wall results come out of the pieces too
+    if waterline == "box":
+        assert np.array(drift_integrals_from_pieces(math.radians(135.0), pieces)) == pytest.approx(
+            (-10.0, 50.0, 0.0), abs=1e-6)
 
 
 def test_encounter_angle_convention():

@@ -379,8 +379,8 @@ WAVE_KINDS = ("regular", "asymptotic", "table", "jonswap", "ittc", "table jonswa
 def test_wave_drift_agrees():
     """The compiled mean wave drift against Waves.forces at scattered headings and speeds
     (astern, at rest), every method, regular and irregular: Y and N bit for bit (the
-    waterline sums are numpy's pairwise sums), X to a few units of the last place (the
-    added resistance's exp, log and pow)."""
+    drift integrals' pieces evaluated in the same order), X to a few units of the last
+    place (the added resistance's exp, log and pow)."""
     from shipman.kernels import jit
     from shipman.kernels.pack import _wave_block, _wave_rows
     ship = load_ship(ROOT / "ships" / "s175.yaml")
