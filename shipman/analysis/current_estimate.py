@@ -82,8 +82,25 @@ def _smooth_heading(t, h, window_deg=3.0):
     w = max(5, w + (w + 1) % 2)             # odd, >= 5
     if w >= n:
         return h
-    from scipy.signal import savgol_filter
-    return savgol_filter(h, w, 2, mode="interp")
+    return savgol_quadratic(h, w)
+
+
+def savgol_quadratic(h, w: int) -> np.ndarray:
+    """Savitzky-Golay smoothing of ``h`` by quadratics over ``w`` samples (odd, ``w <=
+    h.size``): each interior sample the value at its centre of the least-squares
+    quadratic through the ``w`` around it, the first and last ``w // 2`` from the
+    quadratic through the first and last ``w`` (Savitzky & Golay 1964, Anal. Chem.
+    36:1627; the result of ``scipy.signal.savgol_filter(h, w, 2, mode="interp")``,
+    without importing scipy.signal, which costs a second of every run)."""
+    h = np.asarray(h, dtype=float)
+    half = w // 2
+    z = np.arange(-half, half + 1, dtype=float)
+    weights = np.linalg.pinv(np.vander(z, 3, increasing=True))[0]   # value at the centre
+    out = np.empty_like(h)
+    out[half:h.size - half] = np.convolve(h, weights[::-1], mode="valid")
+    out[:half] = np.polyval(np.polyfit(z, h[:w], 2), z)[:half]
+    out[h.size - half:] = np.polyval(np.polyfit(z, h[-w:], 2), z)[w - half:]
+    return out
 
 
 def estimate_current_from_turn(t, x, y, psi, t_execute: float | None = None,

@@ -119,3 +119,15 @@ def test_trial_wrapper_and_execute_time():
                n=np.ones(t.size))
     est = estimate_current_from_trial(tr, t_execute=100.0)
     assert est.vx_mps == pytest.approx(0.1, abs=1e-4) and abs(est.vy_mps) < 1e-4
+
+
+@pytest.mark.parametrize("n, w", [(7, 7), (50, 5), (1000, 31), (200, 199), (3000, 401)])
+def test_heading_smoothing_is_scipys_savitzky_golay(n, w):
+    """The turn's heading smoothing against scipy.signal.savgol_filter (quadratics,
+    mode interp), an independent implementation: the same to rounding, edges included."""
+    from scipy.signal import savgol_filter
+    from shipman.analysis.current_estimate import savgol_quadratic
+    rng = np.random.default_rng(n)
+    h = np.cumsum(rng.normal(size=n)) * 3.0 + np.linspace(0.0, 700.0, n)
+    want = savgol_filter(h, w, 2, mode="interp")
+    assert np.allclose(savgol_quadratic(h, w), want, rtol=0.0, atol=1e-10 * np.abs(want).max())
