@@ -74,6 +74,7 @@ LATER_ROUND_FACTOR = 2.0    # predicted dBIC an added effect needs, in units of 
 COEFFICIENT_ITERATIONS = 3  # coefficients-only iterations before outliers and the screening
 SCREEN_FRACTION = 0.1       # fit candidates predicted to do at least this share of the best
 SCREEN_ITERATIONS = 8       # lock-step iterations of the candidates before the winner is refined
+FAR_START_ITERATIONS = 3    # iterations a race task from the ship file's coefficients runs unpruned
 #: an effect is claimed only when its robust Wald statistic exceeds the chi-square
 #: quantile at this level (k = its parameter count)
 WALD_LEVEL = 0.999
@@ -254,17 +255,19 @@ class _Race:
         model's) from each start; returns the best task per candidate's name.
         ``starts``: ``(x, evaluation, J)`` with the full Jacobian of the union at x."""
         union = self.union
-        tasks, owner = [], {}
+        tasks, owner, far = [], {}, {}
         for c in cands:
             cols = np.array(sorted(set(model.columns.tolist()) | set(union.effect_columns(c.name))),
                             int)
-            for x, ev, J in starts:
+            for j, (x, ev, J) in enumerate(starts):
                 full = ev.__class__(x=x, r=ev.r, J=J[:, cols], columns=cols, trials=ev.trials,
                                     states=ev.states)
                 t = Task(x, cols, label=c.name, max_iterations=SCREEN_ITERATIONS,
                          evaluation=full, initial=full, cost=robust_cost(ev.r, self.loss))
                 tasks.append(t)
                 owner[id(t)] = c
+                if j > 0:
+                    far[id(t)] = True
         k_of = {id(t): k_model + self.k(owner[id(t)]) for t in tasks}
         margin = {id(t): SIMILAR_BIC for t in tasks}
         k_of[id(model)], margin[id(model)] = k_model, MIN_DELTA_BIC
@@ -289,6 +292,10 @@ class _Race:
                     converged[name] = min(converged.get(name, math.inf), t.evaluation.chi2)
             for t in live:
                 if t.done:
+                    continue
+                if far.get(id(t)) and t.iterations < FAR_START_ITERATIONS:
+                    # from the ship file's coefficients, far from the model's optimum: the
+                    # Gauss-Newton decrease it expects there says little of where it ends
                     continue
                 hope = t.evaluation.chi2 - 2.0 * t.predicted
                 if t is not model and _bic(hope, k_of[id(t)], m) > bar:

@@ -39,21 +39,6 @@ TOLERANCE = {
 }
 CASE_NAMES = sorted(p.stem for p in (CASES / "truth").glob("*.yaml"))
 
-#: what a case says instead of its truth, measured (strict xfail: it passes once the
-#: diagnosis names it); with the generator's coefficients and with --params auto alike
-LIMITS = {
-    "waves_turning": "waves, H 3.74 +- 0.21 m from 30.5 +- 1.3 deg, 190 +- 13 m long (truth 3.5 m, "
-                     "030, 175 m), but not complete with the generator's coefficients Yv,Nr,Yr,Nv: "
-                     "the joint fit stops in a local minimum at position RMSD 3.8 m (noise 1.4 m); "
-                     "with --params auto (its own test) it reaches the noise, H 3.4995 m, 175.4 m",
-}
-
-
-def _case_params(names, limits):
-    return [pytest.param(c, marks=pytest.mark.xfail(reason=limits[c], strict=True))
-            if c in limits else c for c in names]
-
-
 def _truth(case):
     return yaml.safe_load((CASES / "truth" / f"{case}.yaml").read_text())
 
@@ -80,7 +65,7 @@ def _wanted(name, truth_values, estimate):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("case", _case_params(CASE_NAMES, LIMITS))
+@pytest.mark.parametrize("case", CASE_NAMES)
 def test_concealed_effect_is_found(case, tmp_path):
     truth, s = _run(case, tmp_path)
     d = s["diagnosis"]
