@@ -495,6 +495,19 @@ def _simplify(union, race, model, k_model, chosen, steps, cands, rows, m, max_it
     return model, k_model
 
 
+def _refit_without(union, model, c, stage, max_iterations, loss, progress):
+    """``model`` with effect ``c`` taken out (its parameters back at neutral) and the rest
+    refitted: the new task."""
+    drop = np.asarray(union.effect_columns(c.name), int)
+    x = model.x.copy()
+    x[drop] = union.x_init[drop]
+    cols = np.array(sorted(set(model.columns.tolist()) - set(drop.tolist())), int)
+    task = Task(x, cols, label=f"without {c.name}", max_iterations=max_iterations)
+    with progress.stage(stage, f"without {c.name}"):
+        solve_lockstep(union, [task], loss=loss, progress=progress)
+    return task
+
+
 def _eliminate(union, race, model, k_model, chosen, steps, rows, max_iterations, loss,
                progress):
     """A backward step: in the joint fit of every chosen effect, an effect whose
@@ -508,13 +521,8 @@ def _eliminate(union, race, model, k_model, chosen, steps, rows, max_iterations,
         weakest = min(chosen, key=lambda c: walds[c.name] / need[c.name])
         if walds[weakest.name] >= need[weakest.name]:
             return model, k_model
-        drop = np.asarray(union.effect_columns(weakest.name), int)
-        x = model.x.copy()
-        x[drop] = union.x_init[drop]
-        cols = np.array(sorted(set(model.columns.tolist()) - set(drop.tolist())), int)
-        task = Task(x, cols, label=f"without {weakest.name}", max_iterations=max_iterations)
-        with progress.stage("elimination", f"without {weakest.name}"):
-            solve_lockstep(union, [task], loss=loss, progress=progress)
+        task = _refit_without(union, model, weakest, "elimination", max_iterations, loss,
+                              progress)
         i = chosen.index(weakest)
         rows.append({"name": weakest.name, "round": "elimination", "wald": walds[weakest.name],
                      "wald_needed": need[weakest.name], "beside": "+".join(
@@ -588,13 +596,7 @@ def _model_error(p0, spare, union, race, model, k_model, chosen, steps, rows, m,
                    rmsd_after=aggregate_rmsd(narrow.rmsd_of(task.evaluation)))
         if not alike:
             continue
-        drop_cols = np.asarray(union.effect_columns(c.name), int)
-        x = model.x.copy()
-        x[drop_cols] = union.x_init[drop_cols]
-        keep = np.array(sorted(set(model.columns.tolist()) - set(drop_cols.tolist())), int)
-        refit = Task(x, keep, label=f"without {c.name}", max_iterations=max_iterations)
-        with progress.stage("model error", f"without {c.name}"):
-            solve_lockstep(union, [refit], loss=loss, progress=progress)
+        refit = _refit_without(union, model, c, "model error", max_iterations, loss, progress)
         i = chosen.index(c)
         del chosen[i], steps[i]
         model, k_model = refit, k_model - k_c
