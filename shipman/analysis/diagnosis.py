@@ -464,7 +464,8 @@ def _simplify(union, race, model, k_model, chosen, steps, cands, rows, m, max_it
             simpler's chi-square ``chi2_drop`` lower (its RMSD in proportion)."""
             chi2 = t.evaluation.chi2
             shrink = math.sqrt(max(chi2 - chi2_drop, 0.0) / chi2) if chi2 > 0 else 1.0
-            rmsd = {k: v * shrink for k, v in aggregate_rmsd(union.rmsd_of(t.evaluation)).items()}
+            rmsd = {k: None if v is None else v * shrink      # None: not available
+                    for k, v in aggregate_rmsd(union.rmsd_of(t.evaluation)).items()}
             d = _bic(chi2 - chi2_drop, k_s, m) - _bic(model.evaluation.chi2, k_model, m)
             return wald >= need and _earns(d, rmsd, richer, _prior_penalty(union, t) - prior_richer)
 
@@ -546,7 +547,7 @@ def _model_error(p0, spare, union, race, model, k_model, chosen, steps, rows, m,
     :data:`SIMILAR_BIC` of the effect's (same parameter count, both with the prior
     penalty) the effect is not claimed: it is removed, the rest refitted, and the
     coefficients that would explain it are said (``round: model error`` in the
-    candidates; :func:`_remaining_text`)."""
+    candidates; :func:`_model_error_text`)."""
     spare = [n for n in spare if n not in p0.coefficients]
     for c in [c for c in chosen[1:]][::-1] if spare else []:
         others = [o for o in chosen if o is not c]
@@ -908,12 +909,12 @@ def _model_error_text(rows) -> str:
         if r.get("round") != "model error" or not r.get("removed"):
             continue
         moved = ", ".join(f"{n} by {z:+.2g} prior sigma" for n, z in r["prior_sigmas"].items())
-        rm = r["rmsd_after"]
+        rm = {k: "n/a" if v is None else f"{v:.3g}" for k, v in r["rmsd_after"].items()}
         out.append(f"The {r['name']} that forward selection added is not claimed: the "
                    f"coefficients {', '.join(r['coefficients_instead'])}, which were not fitted, "
                    f"explain the same misfit as well ({moved}; chi-square {r['chi2']:.4g} "
                    f"against {r['chi2_with_effect']:.4g} with the {r['name']}; position RMSD "
-                   f"{rm['position_m']:.3g} m, heading {rm['heading_deg']:.3g} deg): model error "
+                   f"{rm['position_m']} m, heading {rm['heading_deg']} deg): model error "
                    f"of the fitted coefficient set, not an effect. To fit them: "
                    f"--params {r['params']}.")
     return " ".join(out)
