@@ -20,9 +20,10 @@ README's main job <= 10 s, the real run <= 30 s, on two cores).
 The two turning-in-waves cases (``waves_turning``, ``waves_declared``; the S-175, 700 s
 logged at 2 Hz) come in with the single-trial budget like every concealed case.  Measured
 here (2 cores, generator-named coefficients, the compiled kernel with the waves' drift):
-``waves_declared`` 8 s, ``waves_turning`` 15 s (the undeclared waves' three
+``waves_declared`` 8 s, ``waves_turning`` 8 s (the undeclared waves' three
 parameters: height, direction and length; 24 s before the drift integrals were
-evaluated from their pieces in the encounter angle).
+evaluated from their pieces in the encounter angle and the race let a start from the
+ship file's coefficients run its first iterations).
 
 ``--baseline-rev REV`` also runs every case with the code of git revision
 ``REV`` (a temporary worktree), alternating A/B, and prints the speed-up per

@@ -90,10 +90,11 @@ WAVE_METHODS = {"table": WAVE_TABLE, "asymptotic": WAVE_ASYMPTOTIC,
 #: the header of a waves effect's block in the wave data array (one block per effect,
 #: shared by the members): the method; the number and offset of the asymptotic drift's
 #: pieces in the encounter angle (:class:`~shipman.environment.waves.DriftPieces`: their
-#: ``n_piece`` starts, then their ``coef`` as ``n_piece`` rows of 9); of the added resistance's frequencies
-#: (2 arrays of ``n_omega``: omega, weight); of the table's encounter angles (4 arrays of
-#: ``n_chi``: chi, then the C_XW, C_YW, C_NW columns at the waves' lambda/L); then the
-#: length and the run constants of :mod:`shipman.physics.added_resistance` for the hull
+#: ``n_piece`` starts, then their ``coef`` as ``n_piece`` rows of 9); of the added
+#: resistance's frequencies (2 arrays of ``n_omega``: omega, weight); of the table's
+#: encounter angles (4 arrays of ``n_chi``: chi, then the C_XW, C_YW, C_NW columns at the
+#: waves' lambda/L); then the length and the run constants of
+#: :mod:`shipman.physics.added_resistance` for the hull
 WAVE_KEYS = ("method", "n_piece", "piece", "n_omega", "omega", "n_chi", "chi",
              "L", "g", "sqrt_gL", "two_pi_g", "CB", "T_max", "E1", "E2", "cos_E1", "cos_E2",
              "inv_2_5L", "a1_base", "ratio_087_CB", "log_087_CB", "k_omega_bar", "d_lo", "d_hi",
