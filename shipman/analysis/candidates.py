@@ -62,13 +62,18 @@ from .problem import ParameterBlock
 
 
 # --------------------------------------------------------------------------- effects
+def _joined(env, effects):
+    """The batch's environment ``env`` (None: calm) with the candidate's ``effects`` added."""
+    return Environment(effects) if env is None else env + Environment(effects)
+
+
 def _current_apply(vals, member_trial, tds, P, x0, env, logs):
     """vals[:, 0:2] = (north, east) current components [m/s]."""
     vx, vy = vals[:, 0], vals[:, 1]
     speed = np.hypot(vx, vy)
     sset = np.degrees(np.arctan2(vy, vx)) % 360.0
     cur = Current(speed_mps=speed, set_deg=sset)
-    env = Environment([cur]) if env is None else env + Environment([cur])
+    env = _joined(env, [cur])
     # logged u, v are over ground: the through-water initial velocity subtracts the current
     x0 = x0.copy()
     x0[:, IU], x0[:, IV] = water_velocity(x0[:, IU], x0[:, IV], x0[:, IPSI], vx, vy)
@@ -78,7 +83,7 @@ def _current_apply(vals, member_trial, tds, P, x0, env, logs):
 def _wind_apply(vals, member_trial, tds, P, x0, env, logs):
     w = MemberWind.from_trials([tds[k].trial for k in member_trial], scale=vals[:, 0].copy())
     w = w.bind(tds[0].ship)
-    env = Environment([w]) if env is None else env + Environment([w])
+    env = _joined(env, [w])
     return P, x0, env, logs, None
 
 
@@ -87,7 +92,7 @@ def _tidal_apply(vals, member_trial, tds, P, x0, env, logs):
     T = np.array([float(tds[k].trial.time[-1] - tds[k].trial.time[0]) for k in member_trial])
     cur = LinearCurrent.from_components(vals[:, 0], vals[:, 1], vals[:, 2], vals[:, 3],
                                         np.maximum(T, 1e-9))
-    env = Environment([cur]) if env is None else env + Environment([cur])
+    env = _joined(env, [cur])
     x0 = x0.copy()
     x0[:, IU], x0[:, IV] = water_velocity(x0[:, IU], x0[:, IV], x0[:, IPSI], vals[:, 0], vals[:, 1])
     return P, x0, env, logs, None
@@ -99,7 +104,7 @@ def _unlogged_wind_apply(vals, member_trial, tds, P, x0, env, logs):
     wx, wy = vals[:, 0], vals[:, 1]
     w = Wind(speed_mps=np.hypot(wx, wy), from_deg=np.degrees(np.arctan2(-wy, -wx)) % 360.0,
              beyond_still_air=True).bind(tds[0].ship)
-    env = Environment([w]) if env is None else env + Environment([w])
+    env = _joined(env, [w])
     return P, x0, env, logs, None
 
 
@@ -163,7 +168,7 @@ def _unlogged_waves_apply():
         lam = ship.L * np.exp(vals[:, 2])
         effects = _waves_by_group(built, ship, lam.tolist(),
                                   lambda lv: Waves(height_m=1.0, wavelength_m=lv), H, frm, 1.0)
-        env = Environment(effects) if env is None else env + Environment(effects)
+        env = _joined(env, effects)
         return P, x0, env, logs, None
     return apply
 
@@ -203,7 +208,7 @@ def _declared_waves_apply():
             np.array([float(d["height_m"]) for d in decls]),
             np.array([float(d["from_deg"]) for d in decls]),
             np.asarray(vals[:, 0], float) * np.array([float(d.get("scale", 1.0)) for d in decls]))
-        env = Environment(effects) if env is None else env + Environment(effects)
+        env = _joined(env, effects)
         return P, x0, env, logs, None
     return apply
 

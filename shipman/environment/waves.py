@@ -623,8 +623,7 @@ class Waves(Effect):
                 X, Y = waterline_from_particulars(L, B, float(CB))
                 new.waterline_source = f"generated from L, B, CB = {float(CB):.3f}"
             new.B = B
-            new.segments = waterline_segments(X, Y)
-            new.pieces = drift_pieces(new.segments)
+            new.pieces = drift_pieces(waterline_segments(X, Y))
             new.finite_draught = bool(block.get("finite_draught", True))
             new._prepare_asymptotic()
             if method == "semi-empirical":
