@@ -327,10 +327,14 @@ def ship_from_dict(data: Any, source: str | None = None) -> Ship:
             except (ArithmeticError, ValueError) as err:
                 problems.append(f"particulars: the coefficients cannot be estimated from these "
                                 f"particulars ({err}); check their values and units")
-            bad = [k for k, v in values.items() if not math.isfinite(float(v))]
+            # what would not pass as a given coefficient (_check_value) is no estimate either:
+            # the file written with it would not read back
+            bad = [k for k, v in values.items()
+                   if not math.isfinite(float(v)) or abs(float(v)) > MAX_MAGNITUDE]
             if bad:
                 problems.append(f"particulars: estimating {', '.join(bad)} from these particulars "
-                                f"gives non-finite values; check their values and units")
+                                f"gives non-finite values or values beyond any ship (|value| > "
+                                f"{MAX_MAGNITUDE:g}); check their values and units")
                 values = {k: v for k, v in values.items() if k not in bad}
         if missing and not estimable and type(model).estimate is not Model.estimate:
             # one line, not one per coefficient: the problems above stop the estimate

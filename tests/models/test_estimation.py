@@ -111,6 +111,19 @@ def test_a_ship_file_that_cannot_be_estimated_yet_says_why_in_one_line():
     assert len(problems) == 3
 
 
+def test_particulars_whose_estimates_are_beyond_any_ship_are_refused():
+    """A draught of 1e-128 m (a unit slip taken to the extreme) estimates coefficients of
+    1e125: refused at load, as the same values given in the file are, with the
+    particulars named, instead of a ship whose written file would not read back."""
+    from shipman.errors import InputError
+    data = yaml.safe_load((SHIPS / "esso_osaka_model.yaml").read_text())
+    data["particulars"]["T_m"] = 1.8632141068234728e-128
+    with pytest.raises(InputError) as err:
+        ship_from_dict(data)
+    assert any(p.startswith("particulars: estimating") and "beyond any ship" in p
+               for p in err.value.problems), err.value.problems
+
+
 def test_kvlcc2_from_particulars_turning():
     ship = _particulars_only(SHIPS / "kvlcc2_l7.yaml")
     m, _ = _turn(ship, 35.0, 1.179, 11.85, 150.0, 0.1)
