@@ -5,7 +5,7 @@ Run:  python studies/esso_osaka_full_scale.py [--out DIR] [--identified PATH]
 1. The pond data themselves: run 14-Sep-2020 14:16:04 (-35 deg, 10 rps) Froude-scaled
    (times x sqrt(108.3), normalised to the trial's 7.7 kn) against the 1979 trial.
 2. Identification on the pond runs as ``studies/frt_ds_esso.py`` does (its training
-   runs and parameters, 30-s multiple-shooting windows), unless ``--identified``
+   runs, parameters and multiple-shooting windows), unless ``--identified``
    gives a ``ship.identified.yaml``.  The identified model and the particulars-only
    model at model scale against the pond run itself (replayed from its execute).
 3. Full scale, 35 deg port turn from 7.7 kn, times to 90/180/270/360 deg against the

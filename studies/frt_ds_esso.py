@@ -5,10 +5,13 @@ Run:  python studies/frt_ds_esso.py [--out DIR]
 1. Baseline: the particulars-only model (ships/esso_osaka_model.yaml) replayed
    against every turning run: RMSD of position and heading per run.
 2. Identification on a training subset (turning runs of 14 Sep 2020 and three
-   zigzags), with diagnosis; the held-out runs (turning runs of 14 Oct 2020 and
-   the other zigzags) replayed before and after, with and without the effect
-   found.
-3. The identified model scaled to full scale (1:108.3) and the 1979 trial's
+   zigzags, :data:`TRAIN`), with diagnosis; the held-out runs (:func:`held_out`:
+   turning runs of 14 Oct 2020 and the other zigzags) replayed before and after,
+   with and without the effect found: open loop from the execute, the 60-s horizon
+   and the first circle's lag.
+3. The drift of every turning run's circles, recorded and simulated without and with
+   the logged wind (:func:`circle_drift_table`).
+4. The identified model scaled to full scale (1:108.3) and the 1979 trial's
    35-deg port turn from 7.7 kn predicted (Mikelis & Taylor's Fig. 7 table).
 
 Prints Markdown tables; writes the identify run directory under --out.
@@ -34,20 +37,42 @@ from shipman.replay import replay  # noqa: E402
 DATA = ROOT.parent / "shared" / "data" / "frt-ds-esso" / "data"
 COLUMNS = ROOT / "trials" / "frt-ds-esso" / "columns.yaml"
 SHIP = ROOT / "ships" / "esso_osaka_model.yaml"
+#: the training runs: the turns of 14 Sep 2020 at both rudder angles (35 and 20 deg) to both
+#: sides and both propeller speeds, and three zigzags; the turns of 14 Oct 2020 (another day)
+#: and the other zigzags are held out.  With the 35-deg turns alone (and the coefficients
+#: without the rudder's below) the identified model turned the held-out 20-deg starboard
+#: turns too fast (first circle 27-29 s early).
 TRAIN = ["turning/turn_14-Sep-2020_13_39_32.csv", "turning/turn_14-Sep-2020_14_16_04.csv",
          "turning/turn_14-Sep-2020_15_47_33.csv", "turning/turn_14-Sep-2020_14_50_41.csv",
+         "turning/turn_14-Sep-2020_15_58_08.csv", "turning/turn_cut_14-Sep-2020_16_09_02.csv",
          "zigzag/zigzag_31-Jul-2020_13_14_21.csv", "zigzag/zigzag_31-Jul-2020_14_03_39.csv",
          "zigzag/zigzag_31-Jul-2020_13_22_52.csv"]
 #: multiple-shooting window of the identification [s].  Measured on the held-out runs
-#: (median open loop position / heading, 60-s horizon position, first-circle lag):
-#: 30 s 4.48 m / 31.4 deg / 1.27 m / -11.6 s; 60 s 3.99 m / 22.6 deg / 1.23 m / -4.3 s;
-#: 90 s 3.81 m / 27.4 deg / 1.30 m / -5.5 s; 120 s 3.72 m / 29.1 deg / 1.61 m / -5.0 s
-#: (particulars only: 4.92 m / 25.3 deg / 1.29 m / +19.8 s).  Either way R'_0 comes out
-#: below the model's own viscous resistance (0.0068 at 30 s, 0.0082 at 60 s, against
-#: 0.0234), so the full-scale study scales it without the ITTC-78 friction correction.
+#: (median open loop position / heading, 60-s horizon position, first-circle lag), with
+#: the 35-deg training turns and the hull coefficients alone: 30 s 4.48 m / 31.4 deg /
+#: 1.27 m / -11.6 s; 60 s 3.99 m / 22.6 deg / 1.23 m / -4.3 s; 90 s 3.81 m / 27.4 deg /
+#: 1.30 m / -5.5 s; 120 s 3.72 m / 29.1 deg / 1.61 m / -5.0 s (particulars only: 4.92 m /
+#: 25.3 deg / 1.29 m / +19.8 s).  R'_0 comes out below the model's own viscous resistance
+#: (0.0098 with the training runs and coefficients here, against 0.0234), so the
+#: full-scale study scales it without the ITTC-78 friction correction.
 SEGMENT_S = 60.0
-#: the coefficients the identification fits
-PARAMS = "Yv,Yr,Nv,Nr,R0,Yvvv,Nvvr"
+#: the coefficients the identification fits: the hull's, the resistance, and the rudder's
+#: flow straightening (gammaR to either side: a single-screw ship turns differently to port
+#: and starboard) and wake ratio.  On the same 14 held-out runs (median open loop position /
+#: heading, 60-s horizon, first-circle lag): particulars only 5.09 m / 41.8 deg / 1.29 m /
+#: +21.1 s; the hull's and R0 fitted to the 35-deg turns 4.41 m / 22.5 deg / 1.19 m /
+#: -1.7 s; these, fitted to the training runs above, 3.61 m / 11.8 deg / 1.03 m / +0.6 s.
+PARAMS = "Yv,Yr,Nv,Nr,R0,Yvvv,Nvvr,gammaR_plus,gammaR_minus,epsilon"
+#: the same recording cut shorter (turn_cut_X is a part of turn_X): never held out when the
+#: other is trained on
+SAME_RECORDING = {"turning/turn_14-Sep-2020_15_58_08.csv": "turning/turn_cut_14-Sep-2020_15_58_08.csv"}
+
+
+def held_out():
+    """The turning and zigzag runs neither trained on nor the same recording as one."""
+    used = set(TRAIN) | {SAME_RECORDING[p] for p in TRAIN if p in SAME_RECORDING}
+    return [p for p in sorted(DATA.glob("*/*.csv")) if p.parent.name in ("turning", "zigzag")
+            and f"{p.parent.name}/{p.name}" not in used]
 
 
 def rmsd_table(ship, paths, environment_for=None):
@@ -84,6 +109,46 @@ def horizon_table(ship, paths, environment_for=None, horizon_s=60.0, every_s=30.
         _, rmsd, _, _ = replay_windows(ship, tr, horizon_s, environment=env, every_s=every_s)
         out.append(rmsd["position_m"])
     return out
+
+
+def circle_drift_table(ship, paths, wind_scales=(None, 1.0)):
+    """How the circles of each turning run drift, recorded and simulated: per run
+    ``(run, recorded (speed [m/s], towards [deg]), mean true wind (speed, towards),
+    {scale: simulated (speed, towards)})``, the drift of the turn centres 360 deg
+    apart (:func:`~shipman.analysis.current_estimate.estimate_current_from_turn`), the
+    simulation open loop from the execute without wind (scale None) and with the logged
+    wind times each scale.  Runs that turn less than 540 deg are left out."""
+    from shipman.analysis.current_estimate import estimate_current_from_turn
+    from shipman.environment import Environment
+    from shipman.environment.wind import wind_from_trial
+    from shipman.errors import InputError
+    from shipman.identification import prepare_trials
+    rows = []
+    for p in paths:
+        tr = prepare_trials([read_trial(p, columns=COLUMNS)], from_execute=True)[0]
+        try:
+            rec = estimate_current_from_turn(tr.time, tr.x, tr.y, tr.psi)
+        except InputError:
+            continue
+        ws, wf = tr.channels["wind_speed"], tr.channels["wind_from"]      # m/s, rad
+        wn, we = np.nanmean(-ws * np.cos(wf)), np.nanmean(-ws * np.sin(wf))
+        sims = {}
+        for scale in wind_scales:
+            env = None
+            if scale is not None:
+                env = Environment.for_ship(ship, [wind_from_trial(tr).with_params(scale=scale)])
+            fr = replay(ship, tr, environment=env).frame(0)
+            try:
+                e = estimate_current_from_turn(fr["time_s"].to_numpy(), fr["x_sim_m"].to_numpy(),
+                                               fr["y_sim_m"].to_numpy(),
+                                               np.radians(fr["heading_sim_deg"].to_numpy()),
+                                               smooth=False)
+                sims[scale] = (e.speed_mps, e.set_deg)
+            except InputError:
+                sims[scale] = (float("nan"), float("nan"))
+        rows.append((p.name, (rec.speed_mps, rec.set_deg),
+                     (float(np.hypot(wn, we)), float(np.degrees(np.arctan2(we, wn)) % 360.0)), sims))
+    return rows
 
 
 def print_table(title, rows, header=("run", "position RMSD [m]", "heading RMSD [deg]")):
@@ -126,8 +191,7 @@ def main(argv=None):
                                    t["rmsd_final"]["heading_deg"]) for t in summary["trials"]],
                 ("run", "pos initial", "pos coef-only", "pos final", "hdg initial", "hdg final"))
     identified = load_ship(path / "ship.identified.yaml")
-    held = [p for p in sorted(DATA.glob("*/*.csv")) if p.parent.name in ("turning", "zigzag")
-            and f"{p.parent.name}/{p.name}" not in TRAIN]
+    held = held_out()
     env_for = None
     if d["verdict"] == "wind":
         from shipman.environment import Environment
@@ -153,6 +217,22 @@ def main(argv=None):
           f"{np.median([a[2] for a in after]):.1f} deg; 60-s horizon position "
           f"{np.median(hb):.2f} -> {np.median(ha):.2f} m; first-circle lag (turning runs) "
           f"{_median([b[3] for b in before]):+.1f} -> {_median([a[3] for a in after]):+.1f} s")
+
+    # what the 60-s horizon misses: the recorded circles drift downwind
+    drift = circle_drift_table(identified, sorted((DATA / "turning").glob("*.csv")))
+    print_table("Drift of the turning circles (centres 360 deg apart; MSC/Circ.1053), recorded and "
+                "simulated by the identified model open loop from the execute",
+                [(r[0], 100 * r[1][0], r[1][1], r[2][0], r[2][1], 100 * r[3][None][0],
+                  100 * r[3][1.0][0], r[3][1.0][1]) for r in drift],
+                ("run", "recorded [cm/s]", "towards [deg]", "true wind [m/s]", "wind towards [deg]",
+                 "no wind [cm/s]", "logged wind [cm/s]", "towards [deg]"))
+    if drift:
+        med = np.nanmedian
+        print(f"\nmedian drift: recorded {100 * med([r[1][0] for r in drift]):.1f} cm/s "
+              f"({100 * med([r[1][0] / r[2][0] for r in drift]):.1f} % of the true wind, "
+              f"{med([abs((r[1][1] - r[2][1] + 180) % 360 - 180) for r in drift]):.0f} deg "
+              f"off its direction); simulated without wind {100 * med([r[3][None][0] for r in drift]):.1f}, "
+              f"with the logged wind through the windage {100 * med([r[3][1.0][0] for r in drift]):.1f} cm/s")
 
     # full scale: the 1979 trial's 35-deg port turn from 7.7 kn (Mikelis & Taylor, Fig. 7)
     from shipman.manoeuvres import Manoeuvre, run_manoeuvre

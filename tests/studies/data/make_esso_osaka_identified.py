@@ -5,8 +5,8 @@ Run from the repository root (needs ../shared/data/frt-ds-esso)::
     PYTHONPATH=. python tests/studies/data/make_esso_osaka_identified.py
 
 It runs the identification of ``studies/esso_osaka_full_scale.py`` (that of
-``studies/frt_ds_esso.py``: its training runs, parameters Yv, Yr, Nv, Nr, R0, Yvvv,
-Nvvr, its multiple-shooting windows, diagnosis on) through
+``studies/frt_ds_esso.py``: its training runs, parameters and multiple-shooting
+windows, diagnosis on) through
 ``shipman.identification.identify_to_run`` in a temporary directory and copies the
 ``ship.identified.yaml`` it writes here, with a header naming the commit.
 ``tests/studies/test_esso_osaka_full_scale.py`` scales it to full scale; regenerate it

@@ -1,0 +1,58 @@
+"""The real-data study (studies/frt_ds_esso.py): its split and what it measures about the pond.
+
+The recorded turning circles of the Esso Osaka model drift downwind.  Measured on the three
+runs below (centres 360 deg apart, MSC/Circ.1053): 2.9-3.5 cm/s, 2.1-2.5 % of the run's mean
+true wind (1.4-1.7 m/s), 6-24 deg from the direction it blows towards.  The particulars-only
+model does not drift without the wind (0.06-0.13 cm/s); with the logged wind through the
+ship file's windage it drifts 1.8-2.6 cm/s (60-78 % of the recorded) in the wind's
+direction.  A drift of 3 cm/s that a model leaves out grows to 1.8 m at the end of a 60-s
+horizon.
+"""
+
+import importlib.util
+import sys
+
+import pytest
+
+from conftest import ROOT
+
+DATA = ROOT.parent / "shared" / "data" / "frt-ds-esso" / "data"
+pytestmark = pytest.mark.skipif(not DATA.exists(), reason="FRT-DS-ESSO data absent")
+
+
+@pytest.fixture(scope="module")
+def study():
+    spec = importlib.util.spec_from_file_location("frt_ds_esso", ROOT / "studies" / "frt_ds_esso.py")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = mod
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def _angle(a, b):
+    return abs((a - b + 180.0) % 360.0 - 180.0)
+
+
+def test_held_out_runs_are_neither_trained_on_nor_the_same_recording(study):
+    held = {f"{p.parent.name}/{p.name}" for p in study.held_out()}
+    assert held and not held & set(study.TRAIN)
+    for a, b in study.SAME_RECORDING.items():
+        assert not ({a, b} <= held | set(study.TRAIN) and (a in held) != (b in held))
+    assert all((DATA / p).exists() for p in study.TRAIN)
+
+
+@pytest.mark.slow
+def test_recorded_circles_drift_downwind_and_the_windless_model_does_not(study):
+    from shipman.io.ship import load_ship
+    runs = ["turn_14-Sep-2020_14_16_04.csv", "turn_14-Oct-2020_15_21_57.csv",
+            "turn_14-Sep-2020_14_50_41.csv"]
+    rows = study.circle_drift_table(load_ship(study.SHIP), [DATA / "turning" / r for r in runs])
+    assert [r[0] for r in rows] == runs                  # each turns 540 deg or more
+    for name, (rec, rec_to), (wind, wind_to), sims in rows:
+        assert 0.02 < rec < 0.05, name                    # 2-5 cm/s
+        assert 0.015 < rec / wind < 0.035, name           # 1.5-3.5 % of the true wind
+        assert _angle(rec_to, wind_to) < 30.0, name       # downwind
+        assert sims[None][0] < 0.003, name                # no wind, no drift
+        with_wind, to = sims[1.0]
+        assert 0.3 * rec < with_wind < 0.95 * rec, name   # the windage explains part of it
+        assert _angle(to, wind_to) < 30.0, name
