@@ -55,7 +55,7 @@ from shipman.environment.waves import Waves, added_resistance_hull  # noqa: E402
 from shipman.io.ship import load_ship  # noqa: E402
 from shipman.manoeuvres import approach_condition  # noqa: E402
 from shipman.units import KNOT as KN  # noqa: E402
-from shipman.models import IN, IPHI, IPSI, IU, N_STATES, get_model  # noqa: E402
+from shipman.models import IN, IU, N_STATES, get_model  # noqa: E402
 from shipman.physics import added_resistance as aw  # noqa: E402
 from shipman.programs import Constant  # noqa: E402
 from shipman.analysis.current_estimate import turn_centres  # noqa: E402
