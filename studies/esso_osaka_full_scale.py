@@ -62,7 +62,24 @@ from shipman.units import KNOT as KN  # noqa: E402
 from shipman.models import get_model  # noqa: E402
 from shipman.physics import estimation as est  # noqa: E402
 from shipman.physics import propeller, rudder  # noqa: E402
-from shipman.scaling import froude_scale, reynolds_conditions  # noqa: E402
+from shipman.errors import InputError  # noqa: E402
+from shipman.scaling import DEFAULT_CORRECTIONS, froude_scale as _froude_scale, reynolds_conditions  # noqa: E402
+
+#: ships whose R'_0 lies below their own friction line: scaled without the friction correction
+WITHOUT_FRICTION: dict = {}
+
+
+def froude_scale(ship, factor, corrections=DEFAULT_CORRECTIONS, **kw):
+    """:func:`shipman.scaling.froude_scale`, except that a ship whose R'_0 lies below its own
+    viscous resistance (an identification can put it there) is scaled without the friction
+    correction, which would make it negative; :data:`WITHOUT_FRICTION` records it."""
+    try:
+        return _froude_scale(ship, factor, corrections=corrections, **kw)
+    except InputError as err:
+        if "friction" not in (corrections or ()) or "viscous" not in str(err):
+            raise
+        WITHOUT_FRICTION[ship.name] = str(err)
+        return _froude_scale(ship, factor, corrections=[c for c in corrections if c != "friction"], **kw)
 
 DATA = ROOT.parent / "shared" / "data" / "frt-ds-esso" / "data"
 COLUMNS = ROOT / "trials" / "frt-ds-esso" / "columns.yaml"
@@ -364,6 +381,9 @@ def main(argv=None):
             rows.append(times_row(f"{label}: {name}", r, (f"{r['uR_over_u']:.2f}",)))
     print_table("Diagnostics around the recommended set (not corrections)",
                 ["variant", "u_R/u", *TIME_HEADER], rows)
+
+    for name, why in WITHOUT_FRICTION.items():
+        print(f"\n{name}: {why}: every set above that names 'friction' scaled it without")
 
     # particulars-only full-scale ship file
     fs = load_ship(FULL_SHIP)
