@@ -185,11 +185,27 @@ def prepare_trials(trials, from_execute=False, segment_s=None):
     return out
 
 
-def drop_diverging(ship, trials, names, objective="weighted", sigma=None, fit_initial_state=True):
+def _given_environment(ship, environment, trials):
+    """``environment`` bound to ``ship``, each logged effect checked against every trial
+    (a log without wind channels for ``--wind logged`` is named), or None."""
+    if environment is None or not len(environment):
+        return None
+    from .environment import Environment
+    env = Environment.for_ship(ship, environment)
+    if any(e.name not in ("wind", "logged_wind") for e in env):
+        raise InputError("identify takes a given wind only (--wind SPEED@FROM or --wind logged); "
+                         "a current or waves are what the diagnosis looks for")
+    for t in trials:
+        env.for_trial(t)
+    return env
+
+
+def drop_diverging(ship, trials, names, objective="weighted", sigma=None, fit_initial_state=True,
+                   environment=None):
     """Leave out trials whose replay diverges at the starting coefficients (reported)."""
     from .errors import SimulationError
     prob = FitProblem(ship, trials, names, objective=objective, sigma=sigma,
-                      fit_initial_state=fit_initial_state)
+                      fit_initial_state=fit_initial_state, environment=environment)
     # with the Jacobian: members are cheap, and the fit's first iteration needs it
     ev = prob.evaluate([Request(prob.x_init, columns=prob.all_columns())])[0]
     rows = prob.rmsd_of(ev)
@@ -212,11 +228,19 @@ def drop_diverging(ship, trials, names, objective="weighted", sigma=None, fit_in
 def identify_to_run(ship_path, trial_paths, params="auto", method="batch-lm", objective="weighted",
                     loss="linear", columns=None, out=None, argv=None, per_trial=True,
                     sigma=None, max_iterations=50, threshold=0.1, progress=None,
-                    diagnose=True, from_execute=False, segment_s=None):
+                    diagnose=True, from_execute=False, segment_s=None, environment=None):
+    """Fit ``params`` of the ship file to the trial logs, diagnose what they leave
+    unexplained and write a run directory; returns ``(summary, run path)``.
+
+    ``environment``: effects in the model from the start (an unbound
+    :class:`~shipman.environment.Environment`, e.g. ``identify --wind logged``: each
+    log's own wind through the ship's windage); the diagnosis does not search for
+    their kind again."""
     progress = as_progress(progress)
     with progress.stage("trial preparation"):
         ship, trials = load_inputs(ship_path, trial_paths, columns)
         trials = prepare_trials(trials, from_execute, segment_s)
+        env = _given_environment(ship, environment, trials)
         if out is not None:
             check_out_dir(out)
         candidates = model_coefficients(ship)
@@ -224,7 +248,7 @@ def identify_to_run(ship_path, trial_paths, params="auto", method="batch-lm", ob
     if params == "auto":
         with progress.stage("sensitivity"):
             sp = FitProblem(ship, trials, candidates, objective=objective, sigma=sigma,
-                            prior=False)
+                            prior=False, environment=env)
             sens = sensitivity(sp, threshold=threshold)
         names = sens.auto
         if not names:
@@ -242,10 +266,11 @@ def identify_to_run(ship_path, trial_paths, params="auto", method="batch-lm", ob
     # segments start from the logged state; their initial states are not fitted
     fis = not (segment_s and all(k in t.channels for t in trials for k in ("u", "v", "r")))
     with progress.stage("trial preparation"):
-        trials, dropped, problem, ev_init = drop_diverging(ship, trials, names, objective, sigma, fis)
+        trials, dropped, problem, ev_init = drop_diverging(ship, trials, names, objective, sigma, fis,
+                                                           environment=env)
         if problem is None:
             problem = FitProblem(ship, trials, names, objective=objective, sigma=sigma,
-                                 fit_initial_state=fis)
+                                 fit_initial_state=fis, environment=env)
     diag = None
     if not diagnose or method != "batch-lm":
         with progress.stage("coefficients-only fit"):
@@ -274,6 +299,8 @@ def identify_to_run(ship_path, trial_paths, params="auto", method="batch-lm", ob
     meta = {"by": f"shipman {__version__} identify", "method": method,
             "trials": [t.path for t in trials],
             "std": {n: float(final_res.std[i]) for i, n in enumerate(names)}}
+    if env is not None:
+        meta["environment_given"] = [e.describe() for e in env]
     if diag is not None and diag.verdict != "none":
         meta["environment_found"] = diag.verdict
         meta["environment_parameters"] = {e["name"]: e["parameters"] for e in diag.effects}
@@ -298,6 +325,7 @@ def identify_to_run(ship_path, trial_paths, params="auto", method="batch-lm", ob
         "coefficients_only_fit": fit_summary(res) if final_res is not res else None,
         "diagnosis": None if diag is None else diag.to_dict(),
         "per_trial_fits": per,
+        "environment_given": None if env is None else [e.describe() for e in env],
         "segments": None if not segment_s else {
             "length_s": float(segment_s), "logs": len(trial_paths), "windows": len(trials),
             "window_of": {t.name: t.meta.get("segment_of", t.name) for t in trials}},

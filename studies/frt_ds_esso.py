@@ -37,6 +37,8 @@ from shipman.replay import replay  # noqa: E402
 DATA = ROOT.parent / "shared" / "data" / "frt-ds-esso" / "data"
 COLUMNS = ROOT / "trials" / "frt-ds-esso" / "columns.yaml"
 SHIP = ROOT / "ships" / "esso_osaka_model.yaml"
+#: Osaka University's own MMG set for the model (their model form; docs/ship-file.md)
+OU_SHIP = ROOT / "ships" / "esso_osaka_model_ou.yaml"
 #: the training runs: the turns of 14 Sep 2020 at both rudder angles (35 and 20 deg) to both
 #: sides and both propeller speeds, and three zigzags; the turns of 14 Oct 2020 (another day)
 #: and the other zigzags are held out.  With the 35-deg turns alone (and the coefficients
@@ -201,22 +203,27 @@ def main(argv=None):
         def env_for(tr):
             w = wind_from_trial(tr)
             return None if w is None else Environment.for_ship(identified, [w.with_params(scale=scale)])
-    before = rmsd_table(ship, held)
-    after = rmsd_table(identified, held, env_for)
-    hb, ha = horizon_table(ship, held), horizon_table(identified, held, env_for)
-    print_table("Held-out runs: particulars-only vs identified (open loop from the execute; "
-                "60-s horizon restarted from the logged state every 30 s)",
-                [(b[0], b[1], a[1], b[2], a[2], b[3] if b[3] is not None else "—",
-                  a[3] if a[3] is not None else "—", h0, h1)
-                 for b, a, h0, h1 in zip(before, after, hb, ha)],
-                ("run", "pos before", "pos after", "hdg before", "hdg after",
-                 "circle-1 lag before [s]", "circle-1 lag after [s]",
-                 "60-s pos before", "60-s pos after"))
+    ou = load_ship(OU_SHIP)
+    before, after, theirs = rmsd_table(ship, held), rmsd_table(identified, held, env_for), rmsd_table(ou, held)
+    hb, ha, ho = horizon_table(ship, held), horizon_table(identified, held, env_for), horizon_table(ou, held)
+
+    def lag(v):
+        return v if v is not None else "—"
+    print_table("Held-out runs: particulars-only vs identified, and Osaka University's own set "
+                "(open loop from the execute; 60-s horizon restarted from the logged state every 30 s)",
+                [(b[0], b[1], a[1], o[1], b[2], a[2], o[2], lag(b[3]), lag(a[3]), lag(o[3]), h0, h1, h2)
+                 for b, a, o, h0, h1, h2 in zip(before, after, theirs, hb, ha, ho)],
+                ("run", "pos before", "pos after", "pos OU", "hdg before", "hdg after", "hdg OU",
+                 "circle-1 lag before [s]", "circle-1 lag after [s]", "circle-1 lag OU [s]",
+                 "60-s pos before", "60-s pos after", "60-s pos OU"))
     print(f"\nheld-out median position RMSD {np.median([b[1] for b in before]):.2f} -> "
           f"{np.median([a[1] for a in after]):.2f} m; heading {np.median([b[2] for b in before]):.1f} -> "
           f"{np.median([a[2] for a in after]):.1f} deg; 60-s horizon position "
           f"{np.median(hb):.2f} -> {np.median(ha):.2f} m; first-circle lag (turning runs) "
           f"{_median([b[3] for b in before]):+.1f} -> {_median([a[3] for a in after]):+.1f} s")
+    print(f"Osaka University's set on the same runs: position {np.median([o[1] for o in theirs]):.2f} m, "
+          f"heading {np.median([o[2] for o in theirs]):.1f} deg, 60-s horizon {np.median(ho):.2f} m, "
+          f"first-circle lag {_median([o[3] for o in theirs]):+.1f} s")
 
     # what the 60-s horizon misses: the recorded circles drift downwind
     drift = circle_drift_table(identified, sorted((DATA / "turning").glob("*.csv")))

@@ -433,8 +433,20 @@ def _report_depth(T):
     return rep
 
 
-def catalogue(ship, trials) -> list[Candidate]:
-    """The candidate effects applicable to these trials."""
+def _family(name: str) -> str:
+    """The kind of physics an effect or candidate name stands for (wind, current, waves)."""
+    return next((f for f in ("wind", "current", "waves") if f in name), name)
+
+
+def catalogue(ship, trials, given=()) -> list[Candidate]:
+    """The candidate effects applicable to these trials.
+
+    ``given``: names of the effects already in the model (``identify --wind``);
+    candidates of the same kind are not offered: the diagnosis does not search for what
+    the user gave.  ``tidal_current`` is offered only for whole logs: a window of a
+    segmented log (``--segment``) is too short to tell a current changing with the tide
+    from model error, and its copy per window would be a free current each minute.
+    """
     L = ship.L
     T = float(ship.particulars["T_m"])
     B = float(ship.particulars.get("B_m", L / 6))
@@ -466,6 +478,8 @@ def catalogue(ship, trials) -> list[Candidate]:
                   plausible=tidal_ok, per_trial=True,
                   simpler=("current", _tidal_to_constant, _tidal_constant_contrast)),
     ]
+    if any("segment_of" in t.meta for t in trials):
+        out = [c for c in out if c.name != "tidal_current"]
     logged = all(("wind_speed" in t.channels and "wind_from" in t.channels) or
                  ("wind_rel_speed" in t.channels and "wind_rel_angle" in t.channels)
                  for t in trials)
@@ -530,4 +544,5 @@ def catalogue(ship, trials) -> list[Candidate]:
                   plausible=lambda p: None if abs(p["lag_s"]) <= 2 * L / U else
                   f"a lag of {p['lag_s']:.1f} s is more than twice the ship's time scale L/U"),
     ]
-    return out
+    kinds = {_family(n) for n in given}
+    return [c for c in out if _family(c.name) not in kinds]

@@ -361,7 +361,8 @@ def diagnose(problem: FitProblem, initial=None, loss="linear", max_iterations=50
         coef.initial = p0.reweight(coef.initial)
         coef.cost = robust_cost(coef.evaluation.r, loss)
         coef.done = False if coef.success else coef.done
-    cands = catalogue(p0.ship, p0.trials)
+    cands = catalogue(p0.ship, p0.trials,
+                      given=[e.name for e in p0.environment] if p0.environment else ())
     union = p0.with_effects([c.block() for c in cands])
     m = p0.n_data
     n0 = p0.x_init.size

@@ -25,12 +25,15 @@ class IdentifyOptions(JobOptions):
                             "Look for physics the coefficients cannot explain (default on).", "bool")
     from_execute: bool = shared.from_execute()
     segment_s: float | None = shared.segment_s()
+    wind: str | None = shared.wind("'logged': each log's own wind, through the ship's windage, in "
+                                   "the model from the start (the diagnosis then does not look "
+                                   "for a wind).")
 
 
 #: ``diagnose`` = identify with the diagnosis always on, the weighted objective, the
 #: linear loss and no per-trial fits; it takes these of identify's options
 DiagnoseOptions = subset("DiagnoseOptions", IdentifyOptions,
-                         ("params", "method", "from_execute", "segment_s"),
+                         ("params", "method", "from_execute", "segment_s", "wind"),
                          "The options of ``shipman diagnose`` (a subset of identify's).")
 
 
@@ -43,6 +46,7 @@ def as_identify(options) -> IdentifyOptions:
 def run(ship, trials, options: IdentifyOptions, *, columns=None, out=None, argv=None,
         progress=None):
     """Fit the coefficients (and diagnose); returns ``(summary, run_path)``."""
+    from ..environment.spec import environment_from_flags
     from ..identification import identify_to_run, parse_sigma
     o = options
     return identify_to_run(ship, list(trials), params=o.params, method=o.method,
@@ -50,4 +54,4 @@ def run(ship, trials, options: IdentifyOptions, *, columns=None, out=None, argv=
                            argv=argv, per_trial=o.per_trial, sigma=parse_sigma(o.sigma),
                            max_iterations=o.max_iterations, threshold=o.threshold,
                            progress=progress, diagnose=o.diagnose, from_execute=o.from_execute,
-                           segment_s=o.segment_s)
+                           segment_s=o.segment_s, environment=environment_from_flags(wind=o.wind))

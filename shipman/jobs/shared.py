@@ -26,9 +26,9 @@ def current():
                   "e.g. 0.5@070.", "text")
 
 
-def wind():
+def wind(logged="'logged' replays the log's wind."):
     return option(None, "--wind", "Wind SPEED@FROM: m/s (or kn) from FROM deg, e.g. "
-                  "15@300[,coef=isherwood,type=tanker_loaded]; 'logged' replays the log's wind.", "text")
+                  "15@300[,coef=isherwood,type=tanker_loaded]; " + logged, "text")
 
 
 def waves():

@@ -53,8 +53,10 @@ def identify_markdown(summary: dict, timing: dict | None = None) -> str:
     ri, rf = summary["rmsd"]["initial"], summary["rmsd"]["final"]
     parts = [f"# Identification of {summary['ship']['name']}", "",
              f"Method `{f['method']}` (loss `{f['loss']}`, objective `{f['objective']}`): "
-             f"{_iterations(f)}; {f['message']}. {_run_cost(summary, timing)}", "",
-             "## Agreement (all trials)", "",
+             f"{_iterations(f)}; {f['message']}. {_run_cost(summary, timing)}", ""]
+    if summary.get("environment_given"):
+        parts += [_given_text(summary) + ".", ""]
+    parts += ["## Agreement (all trials)", "",
              md_table(("", "position RMSD [m]", "heading RMSD [deg]", "speed RMSD [m/s]"),
                        [("initial", fmt_cell(ri.get("position_m")), fmt_cell(ri.get("heading_deg")), fmt_cell(ri.get("speed_mps"), 3)),
                         ("final", fmt_cell(rf.get("position_m")), fmt_cell(rf.get("heading_deg")), fmt_cell(rf.get("speed_mps"), 3))]), ""]
@@ -124,6 +126,11 @@ def identify_markdown(summary: dict, timing: dict | None = None) -> str:
     return "\n".join(parts)
 
 
+def _given_text(summary: dict) -> str:
+    """What the model had from the start (``identify --wind``)."""
+    return "In the model from the start (not searched for): " + "; ".join(summary["environment_given"])
+
+
 def _trials_text(summary: dict) -> str:
     """'2 trial(s)', or for a segmented run '1 log(s) in 13 windows of 30 s'."""
     seg = summary.get("segments")
@@ -138,6 +145,7 @@ def identify_terminal(summary: dict, timing: dict | None = None) -> str:
     lines = [f"{summary['ship']['name']}: identified {len(f['coefficients'])} coefficients from "
              f"{_trials_text(summary)} — {f['method']}, {_iterations(f)}",
              f"  {_run_cost(summary, timing)}",
+             *([f"  {_given_text(summary)}"] if summary.get("environment_given") else []),
              f"  position RMSD  {fmt_cell(ri.get('position_m')):>9} -> {fmt_cell(rf.get('position_m')):>9} m",
              f"  heading RMSD   {fmt_cell(ri.get('heading_deg')):>9} -> {fmt_cell(rf.get('heading_deg')):>9} deg"]
     w = max(len(n) for n in f["coefficients"]) if f["coefficients"] else 5

@@ -202,3 +202,48 @@ def test_a_segmented_log_is_one_trial_in_windows(tmp_path):
     assert summary["per_trial_fits"] == []
     head = identify_terminal(summary).splitlines()[0]
     assert f"1 log(s) in {seg['windows']} windows of 300 s" in head and "trial(s)" not in head
+
+
+CONCEALED = ROOT / "trials" / "concealed"
+MODEL = ROOT / "ships" / "esso_osaka_model.yaml"
+
+
+def test_logged_wind_given_to_identify_is_in_the_model_and_not_searched_for(tmp_path):
+    """--wind logged: the log's 2-m/s wind is in the fit from the start (the coefficients-only
+    replay already agrees); the diagnosis has no wind to find, and says what it was given.
+    Without it the same log's verdict is wind (tests/analysis/test_diagnosis.py)."""
+    from shipman.environment.spec import environment_from_flags
+    from shipman.report.identify_md import identify_markdown, identify_terminal
+    summary, path = identify_to_run(MODEL, [CONCEALED / "wind_logged.csv"], params="Yv,Nr",
+                                    per_trial=False, out=tmp_path / "i",
+                                    environment=environment_from_flags(wind="logged"))
+    d = summary["diagnosis"]
+    assert d["verdict"] == "none"
+    assert not any(c["name"] == "wind" for c in d["candidates"])
+    assert summary["rmsd"]["initial"]["position_m"] < 0.1     # 0.31 m without the wind
+    assert summary["environment_given"] == ["logged wind (true wind channels of the trial log)"]
+    for text in (identify_terminal(summary), identify_markdown(summary)):
+        assert "In the model from the start (not searched for): logged wind" in text
+    ident = yaml.safe_load((path / "ship.identified.yaml").read_text())
+    assert ident["metadata"]["identification"]["environment_given"] == summary["environment_given"]
+
+
+def test_a_log_without_wind_channels_for_wind_logged_exits_2(tmp_path):
+    p = subprocess.run([sys.executable, "-m", "shipman", "identify", str(MODEL),
+                        str(CONCEALED / "wind_unlogged.csv"), "--params", "Nr", "--wind", "logged",
+                        "--out", str(tmp_path / "i")], capture_output=True, text=True, timeout=600)
+    assert p.returncode == 2 and "Traceback" not in p.stderr
+    assert "wind_unlogged.csv" in p.stderr and "no wind channels" in p.stderr
+    assert not (tmp_path / "i").exists()
+
+
+def test_segmented_logs_are_not_offered_a_tidal_current():
+    """A window is too short to tell a tidal change from model error; whole logs are."""
+    from shipman.analysis.candidates import catalogue
+    tr = read_trial(CONCEALED / "current_turning.csv")
+    ship = load_ship(ROOT / "ships" / "kvlcc2.yaml")
+    assert "tidal_current" in [c.name for c in catalogue(ship, [tr])]
+    names = [c.name for c in catalogue(ship, tr.windows(300.0))]
+    assert "tidal_current" not in names and "current" in names
+    # what the model is given is not searched for: a wind given, no wind candidate
+    assert "wind" not in [c.name for c in catalogue(ship, [tr], given=["wind"])]
