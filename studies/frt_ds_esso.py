@@ -9,8 +9,9 @@ Run:  python studies/frt_ds_esso.py [--out DIR]
    turning runs of 14 Oct 2020 and the other zigzags) replayed before and after,
    with and without the effect found: open loop from the execute, the 60-s horizon
    and the first circle's lag.
-3. The drift of every turning run's circles, recorded and simulated without and with
-   the logged wind (:func:`circle_drift_table`).
+3. What the model form reaches on a few held-out runs fitted to each alone
+   (:func:`model_form_floor`), and the drift of every turning run's circles, recorded
+   and simulated without and with the logged wind (:func:`circle_drift_table`).
 4. The identified model scaled to full scale (1:108.3) and the 1979 trial's
    35-deg port turn from 7.7 kn predicted (Mikelis & Taylor's Fig. 7 table).
 
@@ -113,6 +114,30 @@ def horizon_table(ship, paths, environment_for=None, horizon_s=60.0, every_s=30.
     return out
 
 
+#: held-out runs the model-form floor is measured on (a 20-deg turn to each side, a zigzag)
+FLOOR_RUNS = ["turning/turn_14-Oct-2020_14_29_49.csv", "turning/turn_14-Oct-2020_15_06_53.csv",
+              "zigzag/zigzag_31-Jul-2020_13_29_19.csv"]
+
+
+def model_form_floor(paths, params=PARAMS, segment_s=SEGMENT_S):
+    """The 60-s horizon of each run with the coefficients fitted to that run alone (its
+    own back-to-back windows, no diagnosis): what the model form reaches when the
+    training runs cannot be blamed.  (Not a strict floor: the horizon restarts every
+    30 s, the fit's windows every 60 s.)  Per run ``(run, 60-s horizon position RMSD
+    [m])``."""
+    import tempfile
+    from shipman.identification import identify_to_run
+    rows = []
+    for p in paths:
+        with tempfile.TemporaryDirectory() as tmp:
+            _, path = identify_to_run(SHIP, [p], params=params, columns=COLUMNS, out=Path(tmp) / "fit",
+                                      per_trial=False, from_execute=True, segment_s=segment_s,
+                                      diagnose=False)
+            own = load_ship(path / "ship.identified.yaml")
+        rows.append((p.name, horizon_table(own, [p])[0]))
+    return rows
+
+
 def circle_drift_table(ship, paths, wind_scales=(None, 1.0)):
     """How the circles of each turning run drift, recorded and simulated: per run
     ``(run, recorded (speed [m/s], towards [deg]), mean true wind (speed, towards),
@@ -166,6 +191,8 @@ def main(argv=None):
     ap.add_argument("--out", default=str(ROOT / "runs" / "frt-ds-esso"))
     ap.add_argument("--params", default=PARAMS)
     ap.add_argument("--segment", type=float, default=SEGMENT_S, help="multiple-shooting window [s]")
+    ap.add_argument("--no-floor", action="store_true",
+                    help="skip the model-form floor (one identification per run of FLOOR_RUNS)")
     args = ap.parse_args(argv)
     if not DATA.exists():
         sys.exit(f"no data at {DATA}")
@@ -196,34 +223,60 @@ def main(argv=None):
     held = held_out()
     env_for = None
     if d["verdict"] == "wind":
-        from shipman.environment import Environment
-        from shipman.environment.wind import wind_from_trial
         scale = d["effects"][0]["parameters"]["scale"]
 
         def env_for(tr):
             w = wind_from_trial(tr)
             return None if w is None else Environment.for_ship(identified, [w.with_params(scale=scale)])
-    ou = load_ship(OU_SHIP)
-    before, after, theirs = rmsd_table(ship, held), rmsd_table(identified, held, env_for), rmsd_table(ou, held)
-    hb, ha, ho = horizon_table(ship, held), horizon_table(identified, held, env_for), horizon_table(ou, held)
+    # the same identification with each log's own wind in the model from the start
+    from shipman.environment import Environment
+    from shipman.environment.spec import environment_from_flags
+    from shipman.environment.wind import wind_from_trial
+    _, wpath = identify_to_run(SHIP, train, params=args.params, columns=COLUMNS,
+                               out=Path(str(out) + "-logged-wind"), per_trial=False,
+                               from_execute=True, segment_s=args.segment,
+                               environment=environment_from_flags(wind="logged"))
+    windy = load_ship(wpath / "ship.identified.yaml")
+
+    def logged_wind(tr):
+        return Environment.for_ship(windy, [wind_from_trial(tr)])
+    models = [("particulars only", ship, None), ("identified", identified, env_for),
+              ("identified, logged wind in the model", windy, logged_wind),
+              ("Osaka University's set", load_ship(OU_SHIP), None)]
+    open_loop = [rmsd_table(m, held, e) for _, m, e in models]
+    horizon = [horizon_table(m, held, e) for _, m, e in models]
 
     def lag(v):
         return v if v is not None else "—"
-    print_table("Held-out runs: particulars-only vs identified, and Osaka University's own set "
-                "(open loop from the execute; 60-s horizon restarted from the logged state every 30 s)",
-                [(b[0], b[1], a[1], o[1], b[2], a[2], o[2], lag(b[3]), lag(a[3]), lag(o[3]), h0, h1, h2)
-                 for b, a, o, h0, h1, h2 in zip(before, after, theirs, hb, ha, ho)],
-                ("run", "pos before", "pos after", "pos OU", "hdg before", "hdg after", "hdg OU",
-                 "circle-1 lag before [s]", "circle-1 lag after [s]", "circle-1 lag OU [s]",
-                 "60-s pos before", "60-s pos after", "60-s pos OU"))
+    short = ("before", "after", "wind", "OU")
+    print_table("Held-out runs: particulars-only, identified (without and with the logged wind) and "
+                "Osaka University's own set (open loop from the execute; 60-s horizon restarted "
+                "from the logged state every 30 s)",
+                [(rows[0][0], *(r[1] for r in rows), *(r[2] for r in rows), *(lag(r[3]) for r in rows),
+                  *h) for rows, h in zip(zip(*open_loop), zip(*horizon))],
+                ("run", *(f"pos {k}" for k in short), *(f"hdg {k}" for k in short),
+                 *(f"circle-1 lag {k} [s]" for k in short), *(f"60-s pos {k}" for k in short)))
+    print_table("Held-out medians", [
+        (label, float(np.median([r[1] for r in ol])), float(np.median([r[2] for r in ol])),
+         float(np.median(h)), _median([r[3] for r in ol]))
+        for (label, _, _), ol, h in zip(models, open_loop, horizon)],
+        ("model", "open loop position [m]", "open loop heading [deg]", "60-s horizon position [m]",
+         "first-circle lag [s]"))
+    before, after = open_loop[0], open_loop[1]
+    hb, ha = horizon[0], horizon[1]
     print(f"\nheld-out median position RMSD {np.median([b[1] for b in before]):.2f} -> "
           f"{np.median([a[1] for a in after]):.2f} m; heading {np.median([b[2] for b in before]):.1f} -> "
           f"{np.median([a[2] for a in after]):.1f} deg; 60-s horizon position "
           f"{np.median(hb):.2f} -> {np.median(ha):.2f} m; first-circle lag (turning runs) "
           f"{_median([b[3] for b in before]):+.1f} -> {_median([a[3] for a in after]):+.1f} s")
-    print(f"Osaka University's set on the same runs: position {np.median([o[1] for o in theirs]):.2f} m, "
-          f"heading {np.median([o[2] for o in theirs]):.1f} deg, 60-s horizon {np.median(ho):.2f} m, "
-          f"first-circle lag {_median([o[3] for o in theirs]):+.1f} s")
+
+    if not args.no_floor:
+        floor = model_form_floor([DATA / p for p in FLOOR_RUNS], args.params, args.segment)
+        by_name = {b[0]: h1 for b, h1 in zip(before, ha)}
+        print_table("60-s horizon of the identified model, and with the coefficients fitted to "
+                    "the run itself (what the model form reaches)",
+                    [(name, by_name[name], f) for name, f in floor],
+                    ("run", "identified [m]", "fitted to this run alone [m]"))
 
     # what the 60-s horizon misses: the recorded circles drift downwind
     drift = circle_drift_table(identified, sorted((DATA / "turning").glob("*.csv")))
