@@ -243,15 +243,28 @@ def main(argv=None):
     models = [("particulars only", ship, None), ("identified", identified, env_for),
               ("identified, logged wind in the model", windy, logged_wind),
               ("Osaka University's set", load_ship(OU_SHIP), None)]
+    # the constant current the diagnosis fitted on the training runs but did not claim,
+    # tried on the held-out runs (other days): an effect that is real predicts them better
+    unclaimed = next((c for c in d["candidates"] if c["name"] == "current" and c.get("estimate")
+                      and d["verdict"] == "none"), None)
+    if unclaimed is not None:
+        from shipman.environment.current import Current
+        est = unclaimed["estimate"]
+
+        def with_current(tr):
+            return Environment.for_ship(identified, [Current(**est)])
+        models.append((f"identified + the unclaimed current {100 * est['speed_mps']:.1f} cm/s "
+                       f"towards {est['set_deg']:.0f} deg", identified, with_current))
     open_loop = [rmsd_table(m, held, e) for _, m, e in models]
     horizon = [horizon_table(m, held, e) for _, m, e in models]
 
     def lag(v):
         return v if v is not None else "—"
-    short = ("before", "after", "wind", "OU")
-    print_table("Held-out runs: particulars-only, identified (without and with the logged wind) and "
-                "Osaka University's own set (open loop from the execute; 60-s horizon restarted "
-                "from the logged state every 30 s)",
+    short = ("before", "after", "wind", "OU", "current")[:len(models)]
+    print_table("Held-out runs: particulars-only (before), identified (after; with the logged wind "
+                "in the model: wind), Osaka University's own set (OU) and, when the diagnosis did not "
+                "claim it, identified with its current (open loop from the execute; 60-s horizon "
+                "restarted from the logged state every 30 s)",
                 [(rows[0][0], *(r[1] for r in rows), *(r[2] for r in rows), *(lag(r[3]) for r in rows),
                   *h) for rows, h in zip(zip(*open_loop), zip(*horizon))],
                 ("run", *(f"pos {k}" for k in short), *(f"hdg {k}" for k in short),
