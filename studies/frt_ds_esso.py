@@ -56,7 +56,7 @@ TRAIN = ["turning/turn_14-Sep-2020_13_39_32.csv", "turning/turn_14-Sep-2020_14_1
 #: 1.27 m / -11.6 s; 60 s 3.99 m / 22.6 deg / 1.23 m / -4.3 s; 90 s 3.81 m / 27.4 deg /
 #: 1.30 m / -5.5 s; 120 s 3.72 m / 29.1 deg / 1.61 m / -5.0 s (particulars only: 4.92 m /
 #: 25.3 deg / 1.29 m / +19.8 s).  R'_0 comes out below the model's own viscous resistance
-#: (0.0098 with the training runs and coefficients here, against 0.0234), so the
+#: (0.0093 with the training runs, coefficients and wind here, against 0.0234), so the
 #: full-scale study scales it without the ITTC-78 friction correction.
 SEGMENT_S = 60.0
 #: the coefficients the identification fits: the hull's, the resistance, and the rudder's
@@ -64,7 +64,9 @@ SEGMENT_S = 60.0
 #: and starboard) and wake ratio.  On the same 14 held-out runs (median open loop position /
 #: heading, 60-s horizon, first-circle lag): particulars only 5.09 m / 41.8 deg / 1.29 m /
 #: +21.1 s; the hull's and R0 fitted to the 35-deg turns 4.41 m / 22.5 deg / 1.19 m /
-#: -1.7 s; these, fitted to the training runs above, 3.61 m / 11.8 deg / 1.03 m / +0.6 s.
+#: -1.7 s; these, fitted to the training runs above, 3.61 m / 11.8 deg / 1.03 m / +0.6 s,
+#: and with the logged wind the diagnosis names (windage scale 0.84 +- 0.06) 3.16 m /
+#: 12.4 deg / 1.00 m / -1.0 s.
 PARAMS = "Yv,Yr,Nv,Nr,R0,Yvvv,Nvvr,gammaR_plus,gammaR_minus,epsilon"
 #: the same recording cut shorter (turn_cut_X is a part of turn_X): never held out when the
 #: other is trained on

@@ -53,13 +53,13 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.special import chdtri
+from scipy.special import chdtri, fdtri
 
 from ..progress import as_progress
 from ..state import IPSI, IX, IY
 from .candidates import catalogue
-from .least_squares import (Task, finish, robust_cost, solve_lockstep, uncertainty,
-                            with_input_noise_uncertainty)
+from .least_squares import (Task, cluster_robust_covariance, finish, robust_cost, solve_lockstep,
+                            uncertainty, with_input_noise_uncertainty)
 from .outliers import find_outliers
 from .prior import out_of_range
 from .problem import FitProblem, Request, aggregate_rmsd
@@ -78,6 +78,8 @@ FAR_START_ITERATIONS = 3    # iterations a race task from the ship file's coeffi
 #: an effect is claimed only when its robust Wald statistic exceeds the chi-square
 #: quantile at this level (k = its parameter count)
 WALD_LEVEL = 0.999
+#: logs from which the Wald test is cluster-robust over logs (fewer: misfit-scaled HAC)
+CLUSTER_MIN_LOGS = 5
 COMPLETE_REDUCED_CHI2 = 2.0  # above this the chosen effects leave the fit above the noise
 #: effects that nest one another: once one is chosen the others are not added on top
 EXCLUSIVE = ({"current", "tidal_current"}, {"heading_bias", "compass_deviation"})
@@ -454,8 +456,7 @@ def _simplify(union, race, model, k_model, chosen, steps, cands, rows, m, max_it
         # the richer effect's extra freedom, tested as the effect itself is: can it be
         # told from the simpler one (robust Wald test of the nesting constraint)?
         R = c.simpler[2](n_trials)
-        wald = _robust_wald(union, model, c, contrast=R)
-        need = float(_chi2_quantile(R.shape[0]))
+        wald, need = _robust_wald(union, model, c, contrast=R)
         richer = aggregate_rmsd(union.rmsd_of(model.evaluation))
         prior_richer = _prior_penalty(union, model)
         task = Task(x, cols, label=s.name, max_iterations=max_iterations)
@@ -518,8 +519,9 @@ def _eliminate(union, race, model, k_model, chosen, steps, rows, max_iterations,
     at a time can each look significant and yet, together, explain the same part of
     the misfit (on real data a slowly changing current and the logged wind)."""
     while chosen:
-        need = {c.name: float(_chi2_quantile(race.k(c))) for c in chosen}
-        walds = {c.name: _robust_wald(union, model, c) for c in chosen}
+        tests = {c.name: _robust_wald(union, model, c) for c in chosen}
+        walds = {n: w for n, (w, _) in tests.items()}
+        need = {n: t for n, (_, t) in tests.items()}
         weakest = min(chosen, key=lambda c: walds[c.name] / need[c.name])
         if walds[weakest.name] >= need[weakest.name]:
             return model, k_model
@@ -537,8 +539,9 @@ def _eliminate(union, race, model, k_model, chosen, steps, rows, max_iterations,
 
 def _model_error(p0, spare, union, race, model, k_model, chosen, steps, rows, m,
                  max_iterations, loss, progress):
-    """A backward step on the effects added after the first: could as many coefficients
-    that are not fitted explain it as well?  The fitted set was chosen where the first
+    """A backward step on the effects added after the first (after those given to the
+    model, when it was given any): could as many coefficients that are not fitted
+    explain it as well?  The fitted set was chosen where the first
     effect dominated the residual (``--params auto`` ranks the sensitivities at the ship
     file's values); what is left after that effect is often the hull model's own error,
     which a small effect can absorb.  For each such effect (the last added first) the
@@ -550,7 +553,10 @@ def _model_error(p0, spare, union, race, model, k_model, chosen, steps, rows, m,
     coefficients that would explain it are said (``round: model error`` in the
     candidates; :func:`_model_error_text`)."""
     spare = [n for n in spare if n not in p0.coefficients]
-    for c in [c for c in chosen[1:]][::-1] if spare else []:
+    # with effects given to the model from the start (identify --wind) the first found
+    # is an added one as well
+    first = 0 if p0.environment is not None and len(p0.environment) else 1
+    for c in [c for c in chosen[first:]][::-1] if spare else []:
         others = [o for o in chosen if o is not c]
         k_c = race.k(c)
         wide = p0.with_effects([o.block() for o in others]).with_coefficients(
@@ -734,8 +740,7 @@ def _claim(union, race, model, k_model, c, task, table, m, max_iterations, loss,
     row.update(delta_bic=bic0 - bic, prior_penalty_drop=prior_gain)
     if not _earns(bic0 - bic, before, after, prior_gain):
         return None
-    wald = _robust_wald(union, task, c)
-    need = float(_chi2_quantile(race.k(c)))
+    wald, need = _robust_wald(union, task, c)
     row.update(wald=wald, wald_needed=need)
     if wald < need:
         # chi-square says yes, but residuals correlated in time (model error) make it
@@ -757,17 +762,49 @@ def _claim(union, race, model, k_model, c, task, table, m, max_iterations, loss,
     return c, task, info
 
 
+def _cluster_wald(union, task, c, contrast=None):
+    """With :data:`CLUSTER_MIN_LOGS` logs or more: the Wald statistic of the effect ``c``
+    (or of ``contrast @ theta = 0``) with the cluster-robust covariance over logs
+    (:func:`~shipman.analysis.least_squares.cluster_robust_covariance`: anything may be
+    correlated within a log, logs are independent) and the threshold for so few
+    clusters, k F(k, G - 1) at :data:`WALD_LEVEL` (Cameron & Miller 2015, sec. VI);
+    else None."""
+    logs = union.row_logs()
+    G = len({lg for lg in logs if lg != "(prior)"})
+    if G < CLUSTER_MIN_LOGS:
+        return None
+    ev = task.evaluation
+    cols = np.asarray(ev.columns, int)
+    sc = union.scale[cols]
+    cov = cluster_robust_covariance(ev.J * sc[None, :], ev.r, logs)
+    eff = np.asarray(union.effect_columns(c.name), int)
+    pos = np.array([int(np.flatnonzero(cols == i)[0]) for i in eff])
+    C = cov[np.ix_(pos, pos)]
+    theta = (task.x[eff] - union.x_init[eff]) / sc[pos]
+    if contrast is not None:
+        R = np.asarray(contrast, float) * sc[pos][None, :]
+        theta, C = R @ theta, R @ C @ R.T
+    k = theta.size
+    return (float(theta @ np.linalg.pinv(C, rcond=1e-12) @ theta),
+            float(k * fdtri(k, G - 1, WALD_LEVEL)))
+
+
 def _chi2_quantile(k) -> float:
     """The chi-square quantile at :data:`WALD_LEVEL` for ``k`` degrees of freedom."""
     return float(chdtri(k, 1.0 - WALD_LEVEL))
 
 
-def _robust_wald(union, task, c, contrast=None) -> float:
+def _robust_wald(union, task, c, contrast=None) -> tuple[float, float]:
     """Wald statistic of the effect ``c`` against its absence at ``task``'s optimum
-    (or of ``contrast @ theta = 0``, a simpler effect it nests), with the
-    autocorrelation-robust (Newey-West) covariance of
-    :func:`~shipman.analysis.least_squares.uncertainty` (no simulation), scaled
-    as the quoted standard errors are by a misfit above the noise."""
+    (or of ``contrast @ theta = 0``, a simpler effect it nests) and the value it must
+    exceed.  From :data:`CLUSTER_MIN_LOGS` logs on, cluster-robust over the logs
+    (:func:`_cluster_wald`); with fewer, the autocorrelation-robust (Newey-West)
+    covariance of :func:`~shipman.analysis.least_squares.uncertainty` (no simulation),
+    scaled as the quoted standard errors are by a misfit above the noise, against the
+    chi-square quantile."""
+    clustered = _cluster_wald(union, task, c, contrast)
+    if clustered is not None:
+        return clustered
     ev = task.evaluation
     cols = np.asarray(ev.columns, int)
     sc = union.scale[cols]
@@ -785,7 +822,8 @@ def _robust_wald(union, task, c, contrast=None) -> float:
     wald = float(theta @ np.linalg.pinv(C, rcond=1e-12) @ theta)
     # the misfit inflates the standard errors the diagnosis quotes (_inflate): the same here
     data = ev.chi2 - _prior_penalty(union, task)
-    return wald / max(1.0, data / max(ev.r.size - cols.size, 1))
+    return (wald / max(1.0, data / max(ev.r.size - cols.size, 1)),
+            float(_chi2_quantile(theta.size)))
 
 
 def _prior_shift(union, task) -> dict:
@@ -834,7 +872,7 @@ def _conclude(p0, union, coef_task, model, chosen, steps, rows, outliers, altern
     chi_data = ev_final.chi2 - float(np.sum(prob.prior_residuals(fr.x) ** 2))
     red = chi_data / max(m - fr.x.size, 1)
     complete = red < COMPLETE_REDUCED_CHI2 and not remaining
-    if not complete:
+    if not complete and not _cluster_errors(fr, prob, ev_final):
         _inflate(fr, red)
     trial_names = [td.name for td in prob.data]
     effects = []
@@ -873,6 +911,29 @@ def _as_result(p0, union, task, loss):
     res.rmsd_initial = p0.rmsd_of(init)
     res.rmsd_final = p0.rmsd_of(ev)
     return res
+
+
+def _cluster_errors(fr, prob, ev) -> bool:
+    """From :data:`CLUSTER_MIN_LOGS` logs on, standard errors and correlations
+    cluster-robust over the logs (as the claims were tested, :func:`_cluster_wald`)
+    instead of the misfit-inflated ones; False (nothing changed) with fewer logs."""
+    logs = prob.row_logs()
+    G = len({lg for lg in logs if lg != "(prior)"})
+    if G < CLUSTER_MIN_LOGS or ev.J is None:
+        return False
+    cols = np.asarray(ev.columns, int)
+    sc = prob.scale[cols]
+    cov = cluster_robust_covariance(ev.J * sc[None, :], ev.r, logs)
+    std_z = np.sqrt(np.clip(np.diag(cov), 0, None))
+    std = np.full(fr.x.size, np.nan)
+    std[cols] = std_z * sc
+    corr = np.full((fr.x.size, fr.x.size), np.nan)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        corr[np.ix_(cols, cols)] = cov / np.outer(std_z, std_z)
+    fr.std, fr.correlation = std, corr
+    fr.warnings.append(f"standard errors cluster-robust over the {G} logs (residuals correlated "
+                       f"within a log, logs independent): the fit stays above the noise")
+    return True
 
 
 def _inflate(fr, reduced_chi2: float) -> None:

@@ -679,6 +679,27 @@ def _bandwidth(r: np.ndarray, cap: int) -> int:
     return cap
 
 
+def cluster_robust_covariance(Jz, r, clusters, rcond=1e-10) -> np.ndarray:
+    """Cluster-robust covariance ``G/(G-1) A^+ (sum_g s_g s_g^T) A^+`` of least-squares
+    parameters, ``A = J^T J``, ``s_g`` the score ``J^T r`` summed over the rows of
+    cluster ``g`` (``clusters``: one label per residual row).  The residuals may be
+    correlated in any way within a cluster (one log: its noise, its wind, its model
+    error); clusters are taken as independent.  Needs several clusters: with G of them
+    the covariance has rank G - 1 at most (Cameron & Miller 2015, J. Human Resources
+    50:317-372, sec. II and VI).
+    """
+    clusters = np.asarray(clusters)
+    labels, inv = np.unique(clusters, return_inverse=True)
+    G = labels.size
+    U, sv, Vt = np.linalg.svd(Jz, full_matrices=False)
+    keep = sv > rcond * sv[0] if sv.size else np.zeros(0, bool)
+    inv_sv2 = np.where(keep, 1 / np.where(keep, sv, 1) ** 2, 0.0)
+    Ainv = (Vt.T * inv_sv2) @ Vt
+    scores = np.zeros((G, Jz.shape[1]))
+    np.add.at(scores, inv, Jz * r[:, None])
+    return Ainv @ (scores.T @ scores) @ Ainv * (G / max(G - 1, 1))
+
+
 def uncertainty(Jz, r, scale, names, x, rcond=1e-10, blocks=None, input_residuals=None):
     """Standard errors and correlations from the Jacobian at the optimum.
 

@@ -523,6 +523,16 @@ class FitProblem:
             a += 1
         return out
 
+    def row_logs(self) -> np.ndarray:
+        """The log each residual row comes from (a window of a segmented log: that log;
+        the prior's rows: ``"(prior)"``), in the order of :meth:`blocks`."""
+        labels = []
+        for td in self.data:
+            log = td.trial.meta.get("segment_of", td.name)
+            labels += [log] * (td.n_channels * td.idx.size)
+        labels += ["(prior)"] * (self.n_coef if self.prior else 0)
+        return np.array(labels, dtype=object)
+
     # ---- what a user reads -----------------------------------------------------------------
     def rmsd_of(self, ev: Evaluation, with_outliers: bool = False) -> list[dict]:
         """Per trial of an evaluation: RMSD of position [m], heading [deg], speed [m/s]."""
