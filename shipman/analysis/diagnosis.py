@@ -762,6 +762,12 @@ def _claim(union, race, model, k_model, c, task, table, m, max_iterations, loss,
     return c, task, info
 
 
+def _logs(problem):
+    """The log of each residual row (:meth:`FitProblem.row_logs`) and how many logs."""
+    logs = problem.row_logs()
+    return logs, len({lg for lg in logs if lg != "(prior)"})
+
+
 def _cluster_wald(union, task, c, contrast=None):
     """With :data:`CLUSTER_MIN_LOGS` logs or more: the Wald statistic of the effect ``c``
     (or of ``contrast @ theta = 0``) with the cluster-robust covariance over logs
@@ -769,8 +775,7 @@ def _cluster_wald(union, task, c, contrast=None):
     correlated within a log, logs are independent) and the threshold for so few
     clusters, k F(k, G - 1) at :data:`WALD_LEVEL` (Cameron & Miller 2015, sec. VI);
     else None."""
-    logs = union.row_logs()
-    G = len({lg for lg in logs if lg != "(prior)"})
+    logs, G = _logs(union)
     if G < CLUSTER_MIN_LOGS:
         return None
     ev = task.evaluation
@@ -917,8 +922,7 @@ def _cluster_errors(fr, prob, ev) -> bool:
     """From :data:`CLUSTER_MIN_LOGS` logs on, standard errors and correlations
     cluster-robust over the logs (as the claims were tested, :func:`_cluster_wald`)
     instead of the misfit-inflated ones; False (nothing changed) with fewer logs."""
-    logs = prob.row_logs()
-    G = len({lg for lg in logs if lg != "(prior)"})
+    logs, G = _logs(prob)
     if G < CLUSTER_MIN_LOGS or ev.J is None:
         return False
     cols = np.asarray(ev.columns, int)
