@@ -180,6 +180,28 @@ def circle_drift_table(ship, paths, wind_scales=(None, 1.0)):
     return rows
 
 
+def replay_environment(ship, diagnosis, wind_given=False):
+    """What a replay of a held-out log needs of an identification: ``tr -> Environment``
+    or None, with the log's own wind when it was given (``identify --wind logged``) and
+    the effects the diagnosis found that act on the ship (the logged wind scaled, a
+    current); sensor effects (compass, offsets) act on the comparison and are left out."""
+    from shipman.environment import Environment
+    from shipman.environment.current import Current
+    from shipman.environment.wind import wind_from_trial
+    found = {e["name"]: e["parameters"] for e in (diagnosis or {}).get("effects", [])}
+    scale = found.get("wind", {}).get("scale", 1.0 if wind_given else None)
+    current = found.get("current")
+    if scale is None and current is None:
+        return None
+
+    def environment(tr):
+        effects = [] if scale is None else [wind_from_trial(tr).with_params(scale=scale)]
+        if current is not None:
+            effects.append(Current(speed_mps=current["speed_mps"], set_deg=current["set_deg"]))
+        return Environment.for_ship(ship, effects)
+    return environment
+
+
 def print_table(title, rows, header=("run", "position RMSD [m]", "heading RMSD [deg]")):
     print(f"\n### {title}\n")
     print("| " + " | ".join(header) + " |")
@@ -223,25 +245,15 @@ def main(argv=None):
                 ("run", "pos initial", "pos coef-only", "pos final", "hdg initial", "hdg final"))
     identified = load_ship(path / "ship.identified.yaml")
     held = held_out()
-    env_for = None
-    if d["verdict"] == "wind":
-        scale = d["effects"][0]["parameters"]["scale"]
-
-        def env_for(tr):
-            w = wind_from_trial(tr)
-            return None if w is None else Environment.for_ship(identified, [w.with_params(scale=scale)])
     # the same identification with each log's own wind in the model from the start
-    from shipman.environment import Environment
     from shipman.environment.spec import environment_from_flags
-    from shipman.environment.wind import wind_from_trial
-    _, wpath = identify_to_run(SHIP, train, params=args.params, columns=COLUMNS,
-                               out=Path(str(out) + "-logged-wind"), per_trial=False,
-                               from_execute=True, segment_s=args.segment,
-                               environment=environment_from_flags(wind="logged"))
+    wsummary, wpath = identify_to_run(SHIP, train, params=args.params, columns=COLUMNS,
+                                      out=Path(str(out) + "-logged-wind"), per_trial=False,
+                                      from_execute=True, segment_s=args.segment,
+                                      environment=environment_from_flags(wind="logged"))
     windy = load_ship(wpath / "ship.identified.yaml")
-
-    def logged_wind(tr):
-        return Environment.for_ship(windy, [wind_from_trial(tr)])
+    env_for = replay_environment(identified, d)
+    logged_wind = replay_environment(windy, wsummary["diagnosis"], wind_given=True)
     models = [("particulars only", ship, None), ("identified", identified, env_for),
               ("identified, logged wind in the model", windy, logged_wind),
               ("Osaka University's set", load_ship(OU_SHIP), None)]
@@ -250,6 +262,7 @@ def main(argv=None):
     unclaimed = next((c for c in d["candidates"] if c["name"] == "current" and c.get("estimate")
                       and d["verdict"] == "none"), None)
     if unclaimed is not None:
+        from shipman.environment import Environment
         from shipman.environment.current import Current
         est = unclaimed["estimate"]
 

@@ -66,8 +66,6 @@ def test_the_pond_identification_names_the_logged_wind_and_predicts_held_out_tur
     scale 0.84 +- 0.06, position RMSD 1.01 -> 0.67 m); with it the identified model predicts
     held-out turns of another day better than the particulars-only model, open loop from
     the execute."""
-    from shipman.environment import Environment
-    from shipman.environment.wind import wind_from_trial
     from shipman.identification import identify_to_run
     from shipman.io.ship import load_ship
     summary, path = identify_to_run(study.SHIP, [DATA / p for p in study.TRAIN], params=study.PARAMS,
@@ -81,9 +79,7 @@ def test_the_pond_identification_names_the_logged_wind_and_predicts_held_out_tur
     assert any("cluster-robust over the 9 logs" in w for w in summary["fit"]["warnings"])
     assert summary["rmsd"]["final"]["position_m"] < 0.8 * summary["rmsd"]["coefficients_only"]["position_m"]
     ident = load_ship(path / "ship.identified.yaml")
-
-    def env(tr):
-        return Environment.for_ship(ident, [wind_from_trial(tr).with_params(scale=scale)])
+    env = study.replay_environment(ident, d)
     held = [DATA / "turning" / r for r in ("turn_14-Oct-2020_14_56_07.csv", "turn_14-Oct-2020_15_06_53.csv",
                                              "turn_14-Oct-2020_15_21_57.csv")]
     before = study.rmsd_table(load_ship(study.SHIP), held)
