@@ -768,32 +768,6 @@ def _logs(problem):
     return logs, len({lg for lg in logs if lg != "(prior)"})
 
 
-def _cluster_wald(union, task, c, contrast=None):
-    """With :data:`CLUSTER_MIN_LOGS` logs or more: the Wald statistic of the effect ``c``
-    (or of ``contrast @ theta = 0``) with the cluster-robust covariance over logs
-    (:func:`~shipman.analysis.least_squares.cluster_robust_covariance`: anything may be
-    correlated within a log, logs are independent) and the threshold for so few
-    clusters, k F(k, G - 1) at :data:`WALD_LEVEL` (Cameron & Miller 2015, sec. VI);
-    else None."""
-    logs, G = _logs(union)
-    if G < CLUSTER_MIN_LOGS:
-        return None
-    ev = task.evaluation
-    cols = np.asarray(ev.columns, int)
-    sc = union.scale[cols]
-    cov = cluster_robust_covariance(ev.J * sc[None, :], ev.r, logs)
-    eff = np.asarray(union.effect_columns(c.name), int)
-    pos = np.array([int(np.flatnonzero(cols == i)[0]) for i in eff])
-    C = cov[np.ix_(pos, pos)]
-    theta = (task.x[eff] - union.x_init[eff]) / sc[pos]
-    if contrast is not None:
-        R = np.asarray(contrast, float) * sc[pos][None, :]
-        theta, C = R @ theta, R @ C @ R.T
-    k = theta.size
-    return (float(theta @ np.linalg.pinv(C, rcond=1e-12) @ theta),
-            float(k * fdtri(k, G - 1, WALD_LEVEL)))
-
-
 def _chi2_quantile(k) -> float:
     """The chi-square quantile at :data:`WALD_LEVEL` for ``k`` degrees of freedom."""
     return float(chdtri(k, 1.0 - WALD_LEVEL))
@@ -802,33 +776,43 @@ def _chi2_quantile(k) -> float:
 def _robust_wald(union, task, c, contrast=None) -> tuple[float, float]:
     """Wald statistic of the effect ``c`` against its absence at ``task``'s optimum
     (or of ``contrast @ theta = 0``, a simpler effect it nests) and the value it must
-    exceed.  From :data:`CLUSTER_MIN_LOGS` logs on, cluster-robust over the logs
-    (:func:`_cluster_wald`); with fewer, the autocorrelation-robust (Newey-West)
-    covariance of :func:`~shipman.analysis.least_squares.uncertainty` (no simulation),
+    exceed.
+
+    From :data:`CLUSTER_MIN_LOGS` logs on, the covariance is cluster-robust over the
+    logs (:func:`~shipman.analysis.least_squares.cluster_robust_covariance`: anything
+    may be correlated within a log, logs are independent) and the threshold that for
+    so few clusters, k F(k, G - 1) at :data:`WALD_LEVEL` (Cameron & Miller 2015,
+    sec. VI).  With fewer, the autocorrelation-robust (Newey-West) covariance of
+    :func:`~shipman.analysis.least_squares.uncertainty` (no simulation), the statistic
     scaled as the quoted standard errors are by a misfit above the noise, against the
     chi-square quantile."""
-    clustered = _cluster_wald(union, task, c, contrast)
-    if clustered is not None:
-        return clustered
     ev = task.evaluation
     cols = np.asarray(ev.columns, int)
     sc = union.scale[cols]
-    std, corr, _, _ = uncertainty(ev.J * sc[None, :], ev.r, sc, [union.names[i] for i in cols],
-                                  task.x[cols], blocks=union.blocks())
     eff = np.asarray(union.effect_columns(c.name), int)
     pos = np.array([int(np.flatnonzero(cols == i)[0]) for i in eff])
-    sz = std[pos] / sc[pos]
-    C = np.nan_to_num(corr[np.ix_(pos, pos)]) * np.outer(sz, sz)
+    logs, G = _logs(union)
+    clustered = G >= CLUSTER_MIN_LOGS
+    if clustered:
+        C = cluster_robust_covariance(ev.J * sc[None, :], ev.r, logs)[np.ix_(pos, pos)]
+    else:
+        std, corr, _, _ = uncertainty(ev.J * sc[None, :], ev.r, sc,
+                                      [union.names[i] for i in cols], task.x[cols],
+                                      blocks=union.blocks())
+        sz = std[pos] / sc[pos]
+        C = np.nan_to_num(corr[np.ix_(pos, pos)]) * np.outer(sz, sz)
     theta = (task.x[eff] - union.x_init[eff]) / sc[pos]
     if contrast is not None:
         # contrast rows act on the parameters in their own units: rescale to z
         R = np.asarray(contrast, float) * sc[pos][None, :]
         theta, C = R @ theta, R @ C @ R.T
     wald = float(theta @ np.linalg.pinv(C, rcond=1e-12) @ theta)
+    k = theta.size
+    if clustered:
+        return wald, float(k * fdtri(k, G - 1, WALD_LEVEL))
     # the misfit inflates the standard errors the diagnosis quotes (_inflate): the same here
     data = ev.chi2 - _prior_penalty(union, task)
-    return (wald / max(1.0, data / max(ev.r.size - cols.size, 1)),
-            float(_chi2_quantile(theta.size)))
+    return wald / max(1.0, data / max(ev.r.size - cols.size, 1)), float(_chi2_quantile(k))
 
 
 def _prior_shift(union, task) -> dict:
@@ -920,7 +904,7 @@ def _as_result(p0, union, task, loss):
 
 def _cluster_errors(fr, prob, ev) -> bool:
     """From :data:`CLUSTER_MIN_LOGS` logs on, standard errors and correlations
-    cluster-robust over the logs (as the claims were tested, :func:`_cluster_wald`)
+    cluster-robust over the logs (as the claims were tested, :func:`_robust_wald`)
     instead of the misfit-inflated ones; False (nothing changed) with fewer logs."""
     logs, G = _logs(prob)
     if G < CLUSTER_MIN_LOGS or ev.J is None:
