@@ -262,12 +262,9 @@ def main(argv=None):
     unclaimed = next((c for c in d["candidates"] if c["name"] == "current" and c.get("estimate")
                       and d["verdict"] == "none"), None)
     if unclaimed is not None:
-        from shipman.environment import Environment
-        from shipman.environment.current import Current
         est = unclaimed["estimate"]
-
-        def with_current(tr):
-            return Environment.for_ship(identified, [Current(**est)])
+        with_current = replay_environment(identified, {"effects": [{"name": "current",
+                                                                    "parameters": est}]})
         models.append((f"identified + the unclaimed current {100 * est['speed_mps']:.1f} cm/s "
                        f"towards {est['set_deg']:.0f} deg", identified, with_current))
     open_loop = [rmsd_table(m, held, e) for _, m, e in models]
