@@ -8,6 +8,7 @@ Reynolds number.  Those are changed only by the corrections asked for, each a
 named, separately testable step (:data:`CORRECTIONS`)::
 
     friction     R'_0 -= (1 + k)(C_F,m - C_F,s) S/(L d)
+    friction_ratio  R'_0 *= C_F,s / C_F,m   (instead of ``friction``, for an identified R'_0)
     roughness    R'_0 += dC_F S/(L d),  dC_F = (105 (k_s/L)^(1/3) - 0.64) 1e-3, k_s = 150 um
     wake         w_P0 -> (t + 0.04) + (w_P0 - t - 0.04) ((1+k) C_F,s + dC_F)/((1+k) C_F,m)
                  (the propeller's wake alone: epsilon rescaled so that the rudder's own
@@ -34,6 +35,18 @@ Why these and not others:
   friction coefficient is 2-3 times the ship's, so R'_0 falls at full scale
   (``friction``); a ship's hull is rough where the model is smooth
   (``roughness``; ITTC 1978, k_s = 150 um for a new hull).
+- An R'_0 identified from free-running records is not a towed resistance: it is
+  the resistance that balances the model's *thrust model* (K_T, t_P, w_P0 as the
+  ship file has them) at the speeds the records show, so it carries that thrust
+  model's error.  Subtracting the friction difference (``friction``) from it
+  leaves that error whole at a resistance three times smaller -- an R'_0 below the
+  model's own friction line would even turn negative, and one just above it
+  nearly vanishes.  ``friction_ratio`` scales it by C_F,s/C_F,m instead: the same
+  result as ``friction`` for an R'_0 that is all viscous, (1 + k) C_F,m S/(L d) ->
+  (1 + k) C_F,s S/(L d) (the form factor cancels), but a thrust model's error
+  carried as a factor, so that the ship's self-propulsion rps is the one the
+  identified model implies.  It assumes the wave-making part of R'_0 is
+  negligible (Fn < ~0.15, a full hull).
 - The propeller works in the hull's boundary layer, relatively thinner at full
   scale: ITTC 1978 scales the viscous part of the Taylor wake by the friction
   ratio, keeping t + 0.04 as the potential part (0.04 for the rudder behind the
@@ -97,6 +110,9 @@ CORRECTIONS = {
     "friction": ("R0", "R'_0 - (1 + k)(C_F,m - C_F,s) S/(L d); C_F = 0.075/(log10 Re - 2)^2, "
                        "1 + k Holtrop-Mennen, S = 1.7 L d + V/d",
                  ITTC78 + "; ITTC-1957 line; Holtrop & Mennen (1982) form factor"),
+    "friction_ratio": ("R0", "R'_0 C_F,s / C_F,m; C_F = 0.075/(log10 Re - 2)^2 (R'_0 taken as "
+                             "all viscous; for an R'_0 identified with the ship's thrust model)",
+                       ITTC78 + "; ITTC-1957 line, applied as the ratio C_F,s/C_F,m"),
     "roughness": ("R0", "R'_0 + dC_F S/(L d); dC_F = (105 (k_s/L)^(1/3) - 0.64) 1e-3, "
                         "k_s = 150 um for a new hull (scaling.reynolds.k_s_m)",
                   ITTC78),
@@ -108,8 +124,12 @@ CORRECTIONS = {
                                "epsilon = (1 - w_R,s)/(1 - w_P0 of the scaled ship)",
                     ITTC78 + " (wake); Yasukawa & Yoshimura (2015) eq. 23 (epsilon)"),
 }
-#: the corrections :func:`froude_scale` applies unless told otherwise: all of them
-DEFAULT_CORRECTIONS = tuple(CORRECTIONS)
+#: the corrections :func:`froude_scale` applies unless told otherwise (``all``): ITTC 1978
+DEFAULT_CORRECTIONS = ("friction", "roughness", "wake", "rudder_wake")
+#: the same with the friction correction as a ratio, for an R'_0 identified from records
+IDENTIFIED_CORRECTIONS = ("friction_ratio", "roughness", "wake", "rudder_wake")
+#: the two friction corrections, of which one at most applies
+_FRICTION = ("friction", "friction_ratio")
 
 _LENGTHS = ("Lpp_m", "Loa_m", "B_m", "T_m", "T_fore_m", "T_aft_m", "xG_m", "D_P_m", "H_R_m",
             "kzz_m", "kyy_m", "GM_m", "KG_m")
@@ -160,6 +180,9 @@ def parse_corrections(text) -> tuple:
     if unknown:
         raise InputError(f"--corrections: unknown correction {', '.join(map(repr, unknown))} "
                          f"(known: {', '.join(CORRECTIONS)}, all, none)")
+    if all(f in items for f in _FRICTION):
+        raise InputError("--corrections: 'friction' and 'friction_ratio' are two forms of the "
+                         "same correction; name one")
     return tuple(k for k in CORRECTIONS if k in items)
 
 
@@ -211,8 +234,13 @@ def scale_effect_corrections(coefficients, cond, corrections) -> tuple[dict, lis
             raise InputError(f"coefficients.R0: {old:.5g} is below the model's own viscous "
                              f"resistance (1 + k) C_F S/(L d) = {k1 * cfm * S:.5g} at "
                              f"{cond['speed_model_mps']:.3g} m/s, so the friction correction "
-                             f"would make it negative; scale without 'friction'")
+                             f"would make it negative; for an identified R'_0 use "
+                             f"'friction_ratio' instead of 'friction'")
         note("friction", "R0", old, c["R0"], delta=-k1 * (cfm - cfs) * S)
+    if "friction_ratio" in corrections and "R0" in c:
+        old = float(c["R0"])
+        c["R0"] = old * cfs / cfm
+        note("friction_ratio", "R0", old, c["R0"], ratio=cfs / cfm)
     if "roughness" in corrections and "R0" in c:
         old = float(c["R0"])
         c["R0"] = old + dcf * S
@@ -347,7 +375,7 @@ def froude_scale(ship, scale: float, rho_ship: float = 1025.0, corrections=DEFAU
 
     cond = reynolds_conditions(ship, lam, speed_kn, rho_ship, ks_m)
     coefficients, pre = dict(ship.coefficients), []
-    if "friction" in corrections and "R0" in ship.estimated and "R0" in coefficients:
+    if any(f in corrections for f in _FRICTION) and "R0" in ship.estimated and "R0" in coefficients:
         # an R'_0 the loader estimated (at the design speed) is re-estimated at the model
         # speed the friction correction refers to, by the same formula
         old = float(coefficients["R0"])
@@ -357,7 +385,8 @@ def froude_scale(ship, scale: float, rho_ship: float = 1025.0, corrections=DEFAU
                                                                 * float(p_model["T_m"])))),
             ship.mass_kg / ship.rho, cond["speed_model_mps"],
             est.NU_FRESH if rho_m < 1010.0 else est.NU_SEA)
-        pre.append({"correction": "friction", "coefficient": "R0", "before": old,
+        pre.append({"correction": next(f for f in _FRICTION if f in corrections),
+                    "coefficient": "R0", "before": old,
                     "after": float(coefficients["R0"]),
                     "formula": "R'_0 estimated from the particulars at the model speed "
                                "(1 + k) C_F,m S/(L d) instead of at the design speed",

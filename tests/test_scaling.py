@@ -15,7 +15,8 @@ from shipman.errors import InputError
 from shipman.io.ship import load_ship, ship_from_dict
 from shipman.manoeuvres import Manoeuvre, run_manoeuvre
 from shipman.units import KNOT as KN
-from shipman.scaling import (CORRECTIONS, friction_coefficient, froude_scale, full_scale_wake,
+from shipman.scaling import (CORRECTIONS, DEFAULT_CORRECTIONS, IDENTIFIED_CORRECTIONS,
+                             friction_coefficient, froude_scale, full_scale_wake,
                              parse_corrections, reynolds_conditions, roughness_allowance)
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -44,12 +45,16 @@ def test_full_scale_wake_formula():
 
 
 def test_parse_corrections():
-    assert parse_corrections("all") == tuple(CORRECTIONS)
-    assert parse_corrections(None) == tuple(CORRECTIONS)
+    assert parse_corrections("all") == DEFAULT_CORRECTIONS == ("friction", "roughness", "wake",
+                                                               "rudder_wake")
+    assert parse_corrections(None) == DEFAULT_CORRECTIONS
+    assert parse_corrections(",".join(IDENTIFIED_CORRECTIONS)) == IDENTIFIED_CORRECTIONS
     assert parse_corrections("none") == ()
     assert parse_corrections("wake, friction") == ("friction", "wake")   # applied in a fixed order
     with pytest.raises(InputError, match="--corrections.*'magic'"):
         parse_corrections("friction,magic")
+    with pytest.raises(InputError, match="'friction' and 'friction_ratio'"):
+        parse_corrections("friction,friction_ratio")
 
 
 def test_froude_only_scaling_reproduces_the_model_turn(model):
@@ -118,7 +123,7 @@ def test_the_record_names_every_correction_with_values_and_sources(model):
     rec = full.metadata["scaling"]
     assert rec["factor"] == LAM and rec["source"] == "ships/esso_osaka_model.yaml"
     assert rec["reynolds"]["speed_ship_kn"] == 7.7
-    assert list(dict.fromkeys(c["correction"] for c in rec["corrections"])) == list(CORRECTIONS)
+    assert list(dict.fromkeys(c["correction"] for c in rec["corrections"])) == list(DEFAULT_CORRECTIONS)
     for c in rec["corrections"]:
         assert c["source"] and c["formula"]
         assert c["coefficient"] in ("R0", "wP0", "epsilon")
@@ -168,3 +173,30 @@ def test_friction_below_the_model_line_is_refused(model):
     with pytest.raises(InputError, match="coefficients.R0"):
         froude_scale(low, LAM, corrections=("friction",))
     assert froude_scale(low, LAM, corrections=("roughness", "wake")).coefficients["R0"] > 0.005
+
+
+def test_friction_as_a_ratio(model):
+    """``friction_ratio`` scales R'_0 by C_F,s/C_F,m: the ITTC-78 result for an R'_0 that is
+    all viscous, and for an identified R'_0 below the model's friction line (the ITTC form
+    refuses it) a positive one in proportion, continuous across that line."""
+    cond = reynolds_conditions(model, LAM, 7.7)
+    ratio = cond["C_F_ship"] / cond["C_F_model"]
+    assert 0.25 < ratio < 0.4
+    # the particulars' R'_0 (re-estimated at the model speed, all viscous): both forms agree
+    fr = froude_scale(model, LAM, corrections=("friction_ratio",), speed_kn=7.7)
+    fi = froude_scale(model, LAM, corrections=("friction",), speed_kn=7.7)
+    assert fr.coefficients["R0"] == pytest.approx(fi.coefficients["R0"], rel=1e-9)
+    assert [c["correction"] for c in fr.metadata["scaling"]["corrections"]] == ["friction_ratio"] * 2
+    # identified R'_0 values either side of the model's line (1 + k) C_F,m S/(L d)
+    line = cond["form_factor"] * cond["C_F_model"] * cond["S_over_Ld"]
+    for R0 in (0.5 * line, 0.999 * line, 1.001 * line, 1.5 * line):
+        s = froude_scale(model.with_coefficients({"R0": R0}), LAM, corrections=("friction_ratio",),
+                         speed_kn=7.7)
+        assert s.coefficients["R0"] == pytest.approx(R0 * ratio)
+        (c,) = s.metadata["scaling"]["corrections"]
+        assert c["correction"] == "friction_ratio" and c["ratio"] == pytest.approx(ratio)
+    below = model.with_coefficients({"R0": 0.5 * line})
+    with pytest.raises(InputError, match="friction_ratio"):
+        froude_scale(below, LAM, corrections=("friction",), speed_kn=7.7)
+    full = froude_scale(below, LAM, corrections=IDENTIFIED_CORRECTIONS, speed_kn=7.7)
+    assert full.coefficients["R0"] == pytest.approx(0.5 * line * ratio + cond["dC_F"] * cond["S_over_Ld"])

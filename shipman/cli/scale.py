@@ -20,8 +20,9 @@ def scale(
     rho: float = typer.Option(1025.0, "--rho", help="Water density of the ship [kg/m3]."),
     corrections: str = typer.Option(
         "all", "--corrections",
-        help="Scale-effect corrections, comma-separated: friction, roughness, wake, rudder_wake; "
-             "or all (default) or none (Froude scaling only)."),
+        help="Scale-effect corrections, comma-separated: friction (ITTC-78) or friction_ratio "
+             "(for an identified R'_0), roughness, wake, rudder_wake; or all (default: ITTC-78, "
+             "friction) or none (Froude scaling only)."),
     speed_kn: Optional[float] = typer.Option(
         None, "--speed-kn",
         help="Ship speed [kn] at which the Reynolds-number corrections are evaluated "

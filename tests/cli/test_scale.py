@@ -8,7 +8,7 @@ import pytest
 import yaml
 
 from shipman.io.ship import load_ship
-from shipman.scaling import CORRECTIONS, froude_scale
+from shipman.scaling import DEFAULT_CORRECTIONS, froude_scale
 
 ROOT = Path(__file__).resolve().parents[2]
 MODEL = ROOT / "ships" / "esso_osaka_model.yaml"
@@ -29,7 +29,7 @@ def test_scale_writes_a_loadable_ship_with_the_record(tmp_path):
     rec = ship.metadata["scaling"]
     assert rec["factor"] == 108.3 and rec["source"] == str(MODEL)
     assert rec["reynolds"]["speed_ship_kn"] == 7.7
-    assert list(dict.fromkeys(c["correction"] for c in rec["corrections"])) == list(CORRECTIONS)
+    assert list(dict.fromkeys(c["correction"] for c in rec["corrections"])) == list(DEFAULT_CORRECTIONS)
     for c in rec["corrections"]:
         assert {"coefficient", "before", "after", "formula", "source"} <= set(c)
     # the file holds what the library gives
