@@ -63,23 +63,7 @@ from shipman.models import get_model  # noqa: E402
 from shipman.physics import estimation as est  # noqa: E402
 from shipman.physics import propeller, rudder  # noqa: E402
 from shipman.errors import InputError  # noqa: E402
-from shipman.scaling import DEFAULT_CORRECTIONS, froude_scale as _froude_scale, reynolds_conditions  # noqa: E402
-
-#: ships whose R'_0 lies below their own friction line: scaled without the friction correction
-WITHOUT_FRICTION: dict = {}
-
-
-def froude_scale(ship, factor, corrections=DEFAULT_CORRECTIONS, **kw):
-    """:func:`shipman.scaling.froude_scale`, except that a ship whose R'_0 lies below its own
-    viscous resistance (an identification can put it there) is scaled without the friction
-    correction, which would make it negative; :data:`WITHOUT_FRICTION` records it."""
-    try:
-        return _froude_scale(ship, factor, corrections=corrections, **kw)
-    except InputError as err:
-        if "friction" not in (corrections or ()) or "viscous" not in str(err):
-            raise
-        WITHOUT_FRICTION[ship.name] = str(err)
-        return _froude_scale(ship, factor, corrections=[c for c in corrections if c != "friction"], **kw)
+from shipman.scaling import IDENTIFIED_CORRECTIONS, froude_scale, reynolds_conditions  # noqa: E402
 
 DATA = ROOT.parent / "shared" / "data" / "frt-ds-esso" / "data"
 COLUMNS = ROOT / "trials" / "frt-ds-esso" / "columns.yaml"
@@ -105,8 +89,13 @@ SETS = {
     "friction + roughness + wake": ("friction", "roughness", "wake"),
     "friction + roughness + rudder_wake": ("friction", "roughness", "rudder_wake"),
     "all (ITTC-78, epsilon kept)": ("friction", "roughness", "wake", "rudder_wake"),
+    "friction_ratio": ("friction_ratio",),
+    "friction_ratio + roughness": ("friction_ratio", "roughness"),
+    "all, friction as a ratio": IDENTIFIED_CORRECTIONS,
 }
-RECOMMENDED = "all (ITTC-78, epsilon kept)"
+#: friction as a ratio: an identified R'_0 balances the model's thrust model and carries its
+#: error (shipman.scaling); for the particulars' R'_0 (all viscous) the same as ITTC-78
+RECOMMENDED = "all, friction as a ratio"
 #: the sets of a --quick run
 QUICK = ("none (Froude only)", "friction + roughness", RECOMMENDED)
 
@@ -163,15 +152,13 @@ def pond_replay_times(ship, path=DATA / POND_RUN):
 # --- identification ------------------------------------------------------------------
 def identify(out: Path, segment_s=None):
     """The identification of ``studies/frt_ds_esso.py`` (its training runs, parameters
-    and windows; ``segment_s`` overrides the windows)."""
-    from shipman.identification import identify_to_run
+    and windows; ``segment_s`` overrides the windows); returns the identified ship file."""
     sys.path.insert(0, str(ROOT / "studies"))
-    from frt_ds_esso import PARAMS, SEGMENT_S, TRAIN
+    import frt_ds_esso
 
-    _summary, path = identify_to_run(MODEL_SHIP, [DATA / p for p in TRAIN], params=PARAMS,
-                                     columns=COLUMNS, out=out, per_trial=False, from_execute=True,
-                                     segment_s=SEGMENT_S if segment_s is None else segment_s,
-                                     progress=lambda i, c: print(f"  it {i} {c:.4g}", file=sys.stderr))
+    _summary, path = frt_ds_esso.identify(
+        out, frt_ds_esso.SEGMENT_S if segment_s is None else segment_s,
+        progress=lambda i, c: print(f"  it {i} {c:.4g}", file=sys.stderr))
     return path / "ship.identified.yaml"
 
 
@@ -345,7 +332,11 @@ def main(argv=None):
         for name, cs in SETS.items():
             if args.quick and name not in QUICK:
                 continue
-            full = froude_scale(s, LAMBDA, corrections=cs, speed_kn=SPEED_KN)
+            try:
+                full = froude_scale(s, LAMBDA, corrections=cs, speed_kn=SPEED_KN)
+            except InputError as err:      # an identified R'_0 below the model's friction line
+                rows.append([name, f"refused: {err}", *[""] * (len(TIME_HEADER) + 5)])
+                continue
             r = turn(full)
             results[(label, name)] = r
             c = full.coefficients
@@ -381,9 +372,6 @@ def main(argv=None):
             rows.append(times_row(f"{label}: {name}", r, (f"{r['uR_over_u']:.2f}",)))
     print_table("Diagnostics around the recommended set (not corrections)",
                 ["variant", "u_R/u", *TIME_HEADER], rows)
-
-    for name, why in WITHOUT_FRICTION.items():
-        print(f"\n{name}: {why}: every set above that names 'friction' scaled it without")
 
     # particulars-only full-scale ship file
     fs = load_ship(FULL_SHIP)

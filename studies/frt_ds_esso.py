@@ -5,15 +5,16 @@ Run:  python studies/frt_ds_esso.py [--out DIR]
 1. Baseline: the particulars-only model (ships/esso_osaka_model.yaml) replayed
    against every turning run: RMSD of position and heading per run.
 2. Identification on a training subset (turning runs of 14 Sep 2020 and three
-   zigzags, :data:`TRAIN`), with diagnosis; the held-out runs (:func:`held_out`:
+   zigzags, :data:`TRAIN`, fitted whole: the approach from rest included), with diagnosis; the held-out runs (:func:`held_out`:
    turning runs of 14 Oct 2020 and the other zigzags) replayed before and after,
    with and without the effect found: open loop from the execute, the 60-s horizon
    and the first circle's lag.
 3. What the model form reaches on a few held-out runs fitted to each alone
    (:func:`model_form_floor`), and the drift of every turning run's circles, recorded
    and simulated without and with the logged wind (:func:`circle_drift_table`).
-4. The identified model scaled to full scale (1:108.3) and the 1979 trial's
-   35-deg port turn from 7.7 kn predicted (Mikelis & Taylor's Fig. 7 table).
+4. The identified model scaled to full scale (1:108.3; the friction correction as a
+   ratio, ``shipman.scaling.IDENTIFIED_CORRECTIONS``) and the 1979 trial's 35-deg port
+   turn from 7.7 kn predicted (Mikelis & Taylor's Fig. 7 table).
 
 Prints Markdown tables; writes the identify run directory under --out.
 Data: Osaka University FRT-DS-ESSO (CC BY-NC-SA 4.0; Wakita et al. 2022,
@@ -55,22 +56,41 @@ TRAIN = ["turning/turn_14-Sep-2020_13_39_32.csv", "turning/turn_14-Sep-2020_14_1
 #: the 35-deg training turns and the hull coefficients alone: 30 s 4.48 m / 31.4 deg /
 #: 1.27 m / -11.6 s; 60 s 3.99 m / 22.6 deg / 1.23 m / -4.3 s; 90 s 3.81 m / 27.4 deg /
 #: 1.30 m / -5.5 s; 120 s 3.72 m / 29.1 deg / 1.61 m / -5.0 s (particulars only: 4.92 m /
-#: 25.3 deg / 1.29 m / +19.8 s).  R'_0 comes out below the model's own viscous resistance
-#: (0.0093 with the training runs, coefficients and wind here, against 0.0234), so the
-#: full-scale study scales it without the ITTC-78 friction correction.
+#: 25.3 deg / 1.29 m / +19.8 s).
 SEGMENT_S = 60.0
 #: the coefficients the identification fits: the hull's, the resistance, and the rudder's
 #: flow straightening (gammaR to either side: a single-screw ship turns differently to port
-#: and starboard) and wake ratio.  On the same 14 held-out runs (median open loop position /
-#: heading, 60-s horizon, first-circle lag): particulars only 5.09 m / 41.8 deg / 1.29 m /
-#: +21.1 s; the hull's and R0 fitted to the 35-deg turns 4.41 m / 22.5 deg / 1.19 m /
-#: -1.7 s; these, fitted to the training runs above, 3.61 m / 11.8 deg / 1.03 m / +0.6 s,
-#: and with the logged wind the diagnosis names (windage scale 0.84 +- 0.06) 3.16 m /
-#: 12.4 deg / 1.00 m / -1.0 s.
-PARAMS = "Yv,Yr,Nv,Nr,R0,Yvvv,Nvvr,gammaR_plus,gammaR_minus,epsilon"
+#: and starboard) and wake ratio, and the propeller's open-water thrust at J = 0 (k0: the
+#: runs start from rest, at bollard pull).  On the same 14 held-out runs (median open loop
+#: position / heading, 60-s horizon, first-circle lag): particulars only 5.09 m / 41.8 deg /
+#: 1.29 m / +21.1 s; the hull's and R0 fitted to the 35-deg turns 4.41 m / 22.5 deg /
+#: 1.19 m / -1.7 s; these and the rudder's, fitted to the training runs above from their
+#: execute, 3.61 m / 11.8 deg / 1.03 m / +0.6 s, and with the logged wind the diagnosis
+#: named (windage scale 0.84 +- 0.06) 3.16 m / 12.4 deg / 1.00 m / -1.0 s; fitted to the
+#: whole logs (:data:`TRAIN_FROM_EXECUTE`) and with k0, 2.31 m / 10.0 deg / 0.92 m / -2.2 s
+#: with the wind the diagnosis names (scale 1.07 +- 0.09).
+PARAMS = "Yv,Yr,Nv,Nr,R0,Yvvv,Nvvr,gammaR_plus,gammaR_minus,epsilon,k0"
+#: the training logs are fitted whole, the approach before the execute included: it is the
+#: straight running from rest at constant rps that shows the thrust against the resistance.
+#: Fitted from the execute, R'_0 came out at 0.0093 (the model's own friction line 0.0234):
+#: the identified model ran at 0.49 m/s at 10 rps where the runs reach 0.35-0.38, and Yv,
+#: Nr and Nvvr ended at their bound 0.  Fitted whole: R'_0 0.0206, k0 0.358 (estimate 0.293),
+#: 0.40 m/s at 10 rps, Yv -0.43 (Osaka University's -0.373).  Held-out runs are replayed
+#: from their execute either way.
+TRAIN_FROM_EXECUTE = False
 #: the same recording cut shorter (turn_cut_X is a part of turn_X): never held out when the
 #: other is trained on
 SAME_RECORDING = {"turning/turn_14-Sep-2020_15_58_08.csv": "turning/turn_cut_14-Sep-2020_15_58_08.csv"}
+
+
+def identify(out, segment_s=SEGMENT_S, params=PARAMS, environment=None, progress=None):
+    """The study's identification: :data:`PARAMS` fitted to the :data:`TRAIN` logs (whole,
+    :data:`TRAIN_FROM_EXECUTE`) in ``segment_s`` windows, diagnosis on; ``environment`` as
+    ``identify --wind``.  Returns ``(summary, run path)``."""
+    from shipman.identification import identify_to_run
+    return identify_to_run(SHIP, [DATA / p for p in TRAIN], params=params, columns=COLUMNS,
+                           out=Path(out), per_trial=False, from_execute=TRAIN_FROM_EXECUTE,
+                           segment_s=segment_s, environment=environment, progress=progress)
 
 
 def held_out():
@@ -228,12 +248,9 @@ def main(argv=None):
     print(f"\nmedian position RMSD {np.median([r[1] for r in rows]):.2f} m, "
           f"heading {np.median([r[2] for r in rows]):.1f} deg")
 
-    from shipman.identification import identify_to_run
-    train = [DATA / p for p in TRAIN]
     out = Path(args.out)
-    summary, path = identify_to_run(SHIP, train, params=args.params, columns=COLUMNS, out=out,
-                                    per_trial=False, from_execute=True, segment_s=args.segment,
-                                    progress=lambda i, c: print(f"  it {i} {c:.4g}", file=sys.stderr))
+    summary, path = identify(out, args.segment, args.params,
+                             progress=lambda i, c: print(f"  it {i} {c:.4g}", file=sys.stderr))
     print(f"\nidentify run: {path}")
     d = summary["diagnosis"]
     print(f"diagnosis verdict: {d['verdict']}")
@@ -247,10 +264,8 @@ def main(argv=None):
     held = held_out()
     # the same identification with each log's own wind in the model from the start
     from shipman.environment.spec import environment_from_flags
-    wsummary, wpath = identify_to_run(SHIP, train, params=args.params, columns=COLUMNS,
-                                      out=Path(str(out) + "-logged-wind"), per_trial=False,
-                                      from_execute=True, segment_s=args.segment,
-                                      environment=environment_from_flags(wind="logged"))
+    wsummary, wpath = identify(Path(str(out) + "-logged-wind"), args.segment, args.params,
+                               environment=environment_from_flags(wind="logged"))
     windy = load_ship(wpath / "ship.identified.yaml")
     env_for = replay_environment(identified, d)
     logged_wind = replay_environment(windy, wsummary["diagnosis"], wind_given=True)
@@ -320,33 +335,19 @@ def main(argv=None):
               f"with the logged wind through the windage {100 * med([r[3][1.0][0] for r in drift]):.1f} cm/s")
 
     # full scale: the 1979 trial's 35-deg port turn from 7.7 kn (Mikelis & Taylor, Fig. 7)
-    from shipman.manoeuvres import Manoeuvre, run_manoeuvre
-    from shipman.errors import InputError
-    from shipman.scaling import DEFAULT_CORRECTIONS, froude_scale
-    label_note = {}
-    trial = {"time_to_90_s": 262, "time_to_180_s": 512, "time_to_270_s": 820, "time_to_360_s": 1150}
-    mt = {"time_to_90_s": 258, "time_to_180_s": 515, "time_to_270_s": 829, "time_to_360_s": 1155}
-    rows = []
-    preds = {}
-    for label, sh in (("particulars only", ship), ("identified", identified)):
-        try:
-            full = froude_scale(sh, 108.3, speed_kn=7.7)
-        except InputError as err:
-            # an identified R0 below the model's own friction line: the friction correction
-            # would make it negative; scale with the other corrections and say so
-            print(f"\n{label}: {err}; scaled without it", file=sys.stderr)
-            full = froude_scale(sh, 108.3, speed_kn=7.7,
-                                corrections=[c for c in DEFAULT_CORRECTIONS if c != "friction"])
-            label_note[label] = " (no friction correction)"
-        run = run_manoeuvre(full, Manoeuvre("turning", rudder_deg=-35, speed_kn=7.7, duration_s=2500))
-        preds[label] = run.measures
-    for k in trial:
-        rows.append((k.replace("time_to_", "").replace("_s", " deg"), float(trial[k]), float(mt[k]),
-                     preds["particulars only"][k], preds["identified"][k]))
-    print_table("Full scale, 35 deg port turn from 7.7 kn: times to heading change [s]", rows,
-                ("heading change", "trial 1979", "Mikelis & Taylor",
-                 "particulars only" + label_note.get("particulars only", ""),
-                 "identified (scaled)" + label_note.get("identified", "")))
+    sys.path.insert(0, str(ROOT / "studies"))
+    from esso_osaka_full_scale import ANGLES, LAMBDA, MIKELIS, SPEED_KN, TRIAL, turn
+    from shipman.scaling import IDENTIFIED_CORRECTIONS, froude_scale
+    # friction as a ratio: the identified R'_0 balances the model's thrust model
+    # (shipman.scaling); for the particulars' R'_0 the same as ITTC-78
+    times = {label: turn(froude_scale(sh, LAMBDA, speed_kn=SPEED_KN,
+                                      corrections=IDENTIFIED_CORRECTIONS))["times"]
+             for label, sh in (("particulars only", ship), ("identified", identified))}
+    print_table(f"Full scale, 35 deg port turn from {SPEED_KN:g} kn: times to heading change [s]",
+                [(f"{a} deg", t, m, times["particulars only"][i], times["identified"][i])
+                 for i, (a, t, m) in enumerate(zip(ANGLES, TRIAL, MIKELIS))],
+                ("heading change", "trial 1979", "Mikelis & Taylor", "particulars only",
+                 "identified (scaled)"))
 
 
 if __name__ == "__main__":

@@ -61,21 +61,18 @@ def test_recorded_circles_drift_downwind_and_the_windless_model_does_not(study):
 
 @pytest.mark.slow
 def test_the_pond_identification_names_the_logged_wind_and_predicts_held_out_turns(study, tmp_path):
-    """The study's identification (9 logs in 60-s windows): the claim tests are
+    """The study's identification (9 whole logs in 60-s windows): the claim tests are
     cluster-robust over the logs, and the wind the logs recorded is named (measured: windage
-    scale 0.84 +- 0.06, position RMSD 1.01 -> 0.67 m); with it the identified model predicts
+    scale 1.07 +- 0.09, position RMSD 1.16 -> 0.65 m); with it the identified model predicts
     held-out turns of another day better than the particulars-only model, open loop from
     the execute."""
-    from shipman.identification import identify_to_run
     from shipman.io.ship import load_ship
-    summary, path = identify_to_run(study.SHIP, [DATA / p for p in study.TRAIN], params=study.PARAMS,
-                                    columns=study.COLUMNS, out=tmp_path / "fit", per_trial=False,
-                                    from_execute=True, segment_s=study.SEGMENT_S)
+    summary, path = study.identify(tmp_path / "fit")
     d = summary["diagnosis"]
     assert d["verdict"] == "wind"
     (wind,) = d["effects"]
     scale, std = wind["parameters"]["scale"], wind["std"]["scale"]
-    assert 0.5 < scale < 1.2 and std < 0.2 * scale
+    assert 0.7 < scale < 1.3 and std < 0.2 * scale
     assert any("cluster-robust over the 9 logs" in w for w in summary["fit"]["warnings"])
     assert summary["rmsd"]["final"]["position_m"] < 0.8 * summary["rmsd"]["coefficients_only"]["position_m"]
     ident = load_ship(path / "ship.identified.yaml")
@@ -84,8 +81,8 @@ def test_the_pond_identification_names_the_logged_wind_and_predicts_held_out_tur
                                              "turn_14-Oct-2020_15_21_57.csv")]
     before = study.rmsd_table(load_ship(study.SHIP), held)
     after = study.rmsd_table(ident, held, env)
-    # measured: 3.94 -> 2.26 m, 36.6 -> 22.4 deg; 5.48 -> 5.05 m, 55.7 -> 19.7 deg;
-    # 4.92 -> 2.97 m, 95.7 -> 4.9 deg
+    # measured: 3.94 -> 1.86 m, 36.6 -> 4.0 deg; 5.48 -> 4.62 m, 55.7 -> 3.9 deg;
+    # 4.92 -> 2.51 m, 95.7 -> 6.4 deg
     for b, a in zip(before, after):
-        assert a[1] < b[1] and a[2] < 0.75 * b[2], (b, a)
+        assert a[1] < b[1] and a[2] < 0.25 * b[2], (b, a)
     assert np.mean([a[1] / b[1] for b, a in zip(before, after)]) < 0.8
