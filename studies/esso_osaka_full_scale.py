@@ -21,20 +21,28 @@ Run:  python studies/esso_osaka_full_scale.py [--out DIR] [--identified PATH]
 6. The 10-kn starboard turn (Mikelis & Taylor Figs. 8-9): predicted only -- the
    extracted figure gives no readable times to heading change.
 
-Findings (identification of commit 9f8f47f, ``tests/studies/data/esso_osaka_identified.yaml``;
-the recommended corrections are all four of ``shipman.scaling``, chosen on physical grounds,
-not against the trial):
+Findings (identification of commit 9bd017f, ``tests/studies/data/esso_osaka_identified.yaml``:
+the training logs fitted whole, R'_0 0.0206, k0 0.358; the recommended corrections are
+``shipman.scaling.IDENTIFIED_CORRECTIONS``, chosen on physical grounds, not against the
+trial):
 
 - The pond run scaled: 263/540/847/1180 s (0/+6/+3/+3 %): the model's own behaviour
   scales to the ship.
-- Identified model, Froude only: 261/471/682/894 s (0/-8/-17/-22 %), its own model-scale
-  turn; it loses almost no speed in the turn, unlike the pond run (replay 28/51/74/98 s
-  against the log's 28/57/90/125 s).  Recommended corrections: 327/614/907/1201 s
-  (+25/+20/+11/+4 %): outside the 10 % target at 90 and 180 deg.  Friction alone slows the
-  turn by 40 %, the rudder's wake takes a third of that back; the whole effect is the
-  lighter full-scale loading over the rudder (u_R/u 1.24 -> 1.04; with the model's u_R/u the
-  scaled ship turns as the model).  Friction at the design speed (the former default)
-  +17/+11/+2/-4 %, a rougher hull (k_s 300 um) +23/+18/+8/+2 %, gamma_R +-20 % +-4 %.
+- Identified model at model scale: it replays the pond run from its execute at
+  28.5/56.9/88.9/122.5 s (log 27.9/57.2/89.6/124.9 s), but from a steady approach at the
+  Froude speed of 7.7 kn (0.381 m/s, 9.4 rps where the run had 10 rps at 0.345 m/s) it
+  turns at 304/606/955/1324 s (+16/+18/+16/+15 %), which Froude scaling alone reproduces.
+- Recommended corrections: 346/697/1136/1628 s (+32/+36/+38/+42 %), outside the 10 %
+  target.  The ITTC-78 friction subtraction instead of the ratio: +36/+40/+44/+49 %.  The
+  change from Froude only is the lighter full-scale loading over the rudder (u_R/u 1.11
+  -> 0.93); with the model's u_R/u (kappa) the scaled ship starts its turn as the model
+  (+16/+19 %) but loses more speed later.  The rudder's wake alone, without a friction
+  correction, gives +8/+13/+13/+12 %: the friction's lighter loading is what costs.
+  Friction at the design speed +31/+35/+37/+40 %,
+  a rougher hull (k_s 300 um) +31/+35/+37/+39 %, gamma_R x 0.8 / x 1.2 +25..+40 % / +40..+44 %.
+- An earlier identification (commit 9f8f47f, the runs fitted from their execute, R'_0
+  0.0254) gave +25/+20/+11/+4 % through ITTC-78; later ones from the execute put R'_0
+  below the friction line (0.0093), and +42/+50/+55/+59 % through the ratio.
 - Particulars-only model, same corrections: +55/+66/+69/+70 %; the full-scale particulars
   file with R'_0 at 7.7 kn and the roughness allowance +62/+72/+74/+75 % (as is +67..+82 %).
 
@@ -97,7 +105,7 @@ SETS = {
 #: error (shipman.scaling); for the particulars' R'_0 (all viscous) the same as ITTC-78
 RECOMMENDED = "all, friction as a ratio"
 #: the sets of a --quick run
-QUICK = ("none (Froude only)", "friction + roughness", RECOMMENDED)
+QUICK = ("none (Froude only)", "friction + roughness", "friction_ratio + roughness", RECOMMENDED)
 
 
 # --- the pond data -----------------------------------------------------------------

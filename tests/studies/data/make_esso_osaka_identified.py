@@ -10,11 +10,7 @@ windows, diagnosis on) through
 ``shipman.identification.identify_to_run`` in a temporary directory and copies the
 ``ship.identified.yaml`` it writes here, with a header naming the commit.
 ``tests/studies/test_esso_osaka_full_scale.py`` scales it to full scale; regenerate it
-when the identification changes and update what that test establishes.  The file
-here was made at commit 9f8f47f (R'_0 0.0254); the identification at later commits
-puts R'_0 below the model's viscous resistance (0.0068 with 30-s windows, 0.0082 with
-60-s ones), which the test's ITTC-78 friction correction refuses: regenerating it
-means scaling that ship without the friction correction in the test.
+when the identification changes and update what that test establishes.
 """
 
 import importlib.util
