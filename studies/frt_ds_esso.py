@@ -68,15 +68,21 @@ SEGMENT_S = 60.0
 #: execute, 3.61 m / 11.8 deg / 1.03 m / +0.6 s, and with the logged wind the diagnosis
 #: named (windage scale 0.84 +- 0.06) 3.16 m / 12.4 deg / 1.00 m / -1.0 s; fitted to the
 #: whole logs (:data:`TRAIN_FROM_EXECUTE`) and with k0, 2.31 m / 10.0 deg / 0.92 m / -2.2 s
-#: with the wind the diagnosis names (scale 1.07 +- 0.09).
-PARAMS = "Yv,Yr,Nv,Nr,R0,Yvvv,Nvvr,gammaR_plus,gammaR_minus,epsilon,k0"
+#: with the wind the diagnosis names (scale 1.07 +- 0.09); with Nvrr too (Nvvr had sat at
+#: its bound 0 in every fit; now -0.16), 2.59 m / 7.1 deg / 0.87 m / -1.3 s (windage scale
+#: 0.90 +- 0.08), and 2.35 m / 7.9 deg / 0.83 m with the logged wind in the model.  Nvrr
+#: was chosen among single additions (Nvvv, Nrrr, Yvvr, Yvrr, Yrrr, aH, xH, lR, mx, tP, wP0,
+#: Xvv/Xvr/Xrr) by these held-out medians, which are therefore a little optimistic.
+PARAMS = "Yv,Yr,Nv,Nr,R0,Yvvv,Nvvr,Nvrr,gammaR_plus,gammaR_minus,epsilon,k0"
 #: the training logs are fitted whole, the approach before the execute included: it is the
 #: straight running from rest at constant rps that shows the thrust against the resistance.
+#: The approaches are 100-200 s long and end before the speed settles (an exponential fitted
+#: to four of them: time constant 62-88 s, towards 0.41-0.46 m/s at 10 rps, 0.34 at 8 rps).
 #: Fitted from the execute, R'_0 came out at 0.0093 (the model's own friction line 0.0234):
-#: the identified model ran at 0.49 m/s at 10 rps where the runs reach 0.35-0.38, and Yv,
-#: Nr and Nvvr ended at their bound 0.  Fitted whole: R'_0 0.0206, k0 0.358 (estimate 0.293),
-#: 0.40 m/s at 10 rps, Yv -0.43 (Osaka University's -0.373).  Held-out runs are replayed
-#: from their execute either way.
+#: the identified model would settle at 0.49 m/s at 10 rps, 0.39 at 8 rps, and Yv, Nr and
+#: Nvvr ended at their bound 0.  Fitted whole (:data:`PARAMS`): R'_0 0.0137, k0 0.321
+#: (estimate 0.293), 0.45 and 0.36 m/s.  Held-out runs are replayed from their execute
+#: either way.
 TRAIN_FROM_EXECUTE = False
 #: the same recording cut shorter (turn_cut_X is a part of turn_X): never held out when the
 #: other is trained on

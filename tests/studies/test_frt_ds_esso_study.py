@@ -63,7 +63,7 @@ def test_recorded_circles_drift_downwind_and_the_windless_model_does_not(study):
 def test_the_pond_identification_names_the_logged_wind_and_predicts_held_out_turns(study, tmp_path):
     """The study's identification (9 whole logs in 60-s windows): the claim tests are
     cluster-robust over the logs, and the wind the logs recorded is named (measured: windage
-    scale 1.07 +- 0.09, position RMSD 1.16 -> 0.65 m); with it the identified model predicts
+    scale 0.90 +- 0.08, position RMSD 1.10 -> 0.61 m); with it the identified model predicts
     held-out turns of another day better than the particulars-only model, open loop from
     the execute."""
     from shipman.io.ship import load_ship
@@ -81,8 +81,8 @@ def test_the_pond_identification_names_the_logged_wind_and_predicts_held_out_tur
                                              "turn_14-Oct-2020_15_21_57.csv")]
     before = study.rmsd_table(load_ship(study.SHIP), held)
     after = study.rmsd_table(ident, held, env)
-    # measured: 3.94 -> 1.86 m, 36.6 -> 4.0 deg; 5.48 -> 4.62 m, 55.7 -> 3.9 deg;
-    # 4.92 -> 2.51 m, 95.7 -> 6.4 deg
+    # measured: 3.94 -> 1.51 m, 36.6 -> 5.4 deg; 5.48 -> 4.46 m, 55.7 -> 7.2 deg;
+    # 4.92 -> 2.75 m, 95.7 -> 12.8 deg
     for b, a in zip(before, after):
         assert a[1] < b[1] and a[2] < 0.25 * b[2], (b, a)
     assert np.mean([a[1] / b[1] for b, a in zip(before, after)]) < 0.8
