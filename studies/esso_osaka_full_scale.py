@@ -21,25 +21,28 @@ Run:  python studies/esso_osaka_full_scale.py [--out DIR] [--identified PATH]
 6. The 10-kn starboard turn (Mikelis & Taylor Figs. 8-9): predicted only -- the
    extracted figure gives no readable times to heading change.
 
-Findings (identification of commit 9bd017f, ``tests/studies/data/esso_osaka_identified.yaml``:
-the training logs fitted whole, R'_0 0.0206, k0 0.358; the recommended corrections are
+Findings (identification of commit 002d4ce, ``tests/studies/data/esso_osaka_identified.yaml``:
+the training logs fitted whole, R'_0 0.0137, k0 0.321; the recommended corrections are
 ``shipman.scaling.IDENTIFIED_CORRECTIONS``, chosen on physical grounds, not against the
 trial):
 
-- The pond run scaled: 263/540/847/1180 s (0/+6/+3/+3 %): the model's own behaviour
-  scales to the ship.
+- The pond run scaled: 263/540/847/1180 s (0/+6/+3/+3 %).  The run is 10 rps from
+  0.345 m/s, still accelerating (its approach would settle near 0.41 m/s): a heavier
+  propeller loading than a steady approach at that speed.
 - Identified model at model scale: it replays the pond run from its execute at
-  28.5/56.9/88.9/122.5 s (log 27.9/57.2/89.6/124.9 s), but from a steady approach at the
-  Froude speed of 7.7 kn (0.381 m/s, 9.4 rps where the run had 10 rps at 0.345 m/s) it
-  turns at 304/606/955/1324 s (+16/+18/+16/+15 %), which Froude scaling alone reproduces.
-- Recommended corrections: 346/697/1136/1628 s (+32/+36/+38/+42 %), outside the 10 %
-  target.  The ITTC-78 friction subtraction instead of the ratio: +36/+40/+44/+49 %.  The
-  change from Froude only is the lighter full-scale loading over the rudder (u_R/u 1.11
-  -> 0.93); with the model's u_R/u (kappa) the scaled ship starts its turn as the model
-  (+16/+19 %) but loses more speed later.  The rudder's wake alone, without a friction
-  correction, gives +8/+13/+13/+12 %: the friction's lighter loading is what costs.
-  Friction at the design speed +31/+35/+37/+40 %,
-  a rougher hull (k_s 300 um) +31/+35/+37/+39 %, gamma_R x 0.8 / x 1.2 +25..+40 % / +40..+44 %.
+  28.2/55.3/86.7/119.7 s (log 27.9/57.2/89.6/124.9 s), but from a steady approach at the
+  Froude speed of 7.7 kn (0.381 m/s, 8.5 rps) it turns at 319/628/1003/1403 s (+22 %),
+  which Froude scaling alone reproduces.
+- Recommended corrections: 351/701/1166/1691 s (+34/+37/+42/+47 %), outside the 10 %
+  target.  The identified R'_0 is below the model's friction line: the ITTC-78
+  subtraction refuses it.  The change from Froude only is the lighter full-scale loading
+  over the rudder (u_R/u 0.95 -> 0.83); with the model's u_R/u (kappa) the scaled ship
+  starts its turn as the model (+22/+22 %) but loses more speed later.  The rudder's wake
+  alone, without a friction correction, gives +13/+16/+17/+18 %: the friction's lighter
+  loading is what costs.  Friction at the design speed +34/+36/+41/+46 %, a rougher hull
+  (k_s 300 um) +32/+35/+40/+44 %, gamma_R x 0.8 / x 1.2 +27..+44 % / +42..+51 %.
+- The identification of commit 9bd017f (without Nvrr; R'_0 0.0206) gave +32/+36/+38/+42 %
+  through the same corrections and +36/+40/+44/+49 % through ITTC-78.
 - An earlier identification (commit 9f8f47f, the runs fitted from their execute, R'_0
   0.0254) gave +25/+20/+11/+4 % through ITTC-78; later ones from the execute put R'_0
   below the friction line (0.0093), and +42/+50/+55/+59 % through the ratio.
@@ -343,7 +346,8 @@ def main(argv=None):
             try:
                 full = froude_scale(s, LAMBDA, corrections=cs, speed_kn=SPEED_KN)
             except InputError as err:      # an identified R'_0 below the model's friction line
-                rows.append([name, f"refused: {err}", *[""] * (len(TIME_HEADER) + 5)])
+                results[(label, name)] = {"refused": str(err)}
+                rows.append([name, "refused", *[""] * (len(TIME_HEADER) + 5)])
                 continue
             r = turn(full)
             results[(label, name)] = r
@@ -354,6 +358,9 @@ def main(argv=None):
                     "times against the trial",
                     ["corrections", "R'_0", "w_P0", "epsilon", "n [rpm]", "J_P", "u_R/u",
                      *TIME_HEADER], rows)
+        why = {r["refused"] for k, r in results.items() if k[0] == label and "refused" in r}
+        for w in sorted(why):
+            print(f"\nrefused: {w}")
 
     # diagnostics
     rec = SETS[RECOMMENDED]

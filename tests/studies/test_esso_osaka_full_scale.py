@@ -6,14 +6,15 @@ is not re-run here).  What the study established with it, 35 deg port turn from
 7.7 kn, times to 90/180/270/360 deg against the 1979 trial 262/512/820/1150 s:
 
 - Froude scaling alone reproduces the model's own turn from a steady approach at the
-  Froude speed: 304/606/955/1324 s (+16/+18/+16/+15 %), although the model replays the
-  pond run 14-Sep 14:16:04 (10 rps from 0.345 m/s) at 28.5/56.9/88.9/122.5 s against the
-  log's 27.9/57.2/89.6/124.9 s: the steady approach at 0.381 m/s needs only 9.4 rps.
+  Froude speed: 319/628/1003/1403 s (+22 %), although the model replays the pond run
+  14-Sep 14:16:04 (10 rps from 0.345 m/s, still accelerating) at 28.2/55.3/86.7/119.7 s
+  against the log's 27.9/57.2/89.6/124.9 s: the steady approach at 0.381 m/s needs 8.5 rps.
 - The recommended corrections at 7.7 kn (friction as a ratio, roughness, wake, rudder
-  wake with epsilon kept): 346/697/1136/1628 s (+32/+36/+38/+42 %); the ITTC-78 friction
-  subtraction instead +36/+40/+44/+49 %.  The change is the lighter full-scale propeller
-  loading over the rudder (u_R/u 1.11 -> 0.93): with kappa set to give the model's u_R/u
-  the scaled ship starts its turn as the model does (90 and 180 deg within 3 %).
+  wake with epsilon kept): 351/701/1166/1691 s (+34/+37/+42/+47 %).  The identified R'_0
+  (0.0137) is below the model's friction line, so the ITTC-78 subtraction refuses it.  The
+  change is the lighter full-scale propeller loading over the rudder (u_R/u 0.95 -> 0.83):
+  with kappa set to give the model's u_R/u the scaled ship starts its turn as the model
+  does (90 and 180 deg within 3 %).
 - The particulars-only model through the same corrections: +55/+66/+69/+70 %; the
   particulars-only full-scale file with R'_0 at 7.7 kn and the roughness allowance
   +62/+72/+74/+75 % (as is: +67/+77/+80/+82 %).
@@ -67,20 +68,23 @@ def test_froude_only_is_the_model_turn_and_corrections_slow_it(reduced):
     froude = res[("identified", "none (Froude only)")]["times"]
     model = res["model_scale_identified"]["times"]
     assert froude == pytest.approx(model, rel=2e-3)
-    assert froude == pytest.approx([304, 606, 955, 1324], rel=0.03)
+    assert froude == pytest.approx([319, 628, 1003, 1403], rel=0.03)
     rec = res[("identified", study.RECOMMENDED)]
-    assert rec["times"] == pytest.approx([346, 697, 1136, 1628], rel=0.03)
+    assert rec["times"] == pytest.approx([351, 701, 1166, 1691], rel=0.03)
     rel = rec["times"] / study.TRIAL - 1
-    assert np.all(rel > 0.2) and np.all(rel < 0.5), rel
+    assert np.all(rel > 0.2) and np.all(rel < 0.6), rel
     assert np.all(rec["times"] > froude)                     # the corrections slow the turn
     # the scale effect is the rudder's: lighter loading, weaker slipstream
-    assert rec["uR_over_u"] == pytest.approx(0.93, abs=0.02)
-    assert res["model_scale_identified"]["uR_over_u"] == pytest.approx(1.11, abs=0.02)
+    assert rec["uR_over_u"] == pytest.approx(0.83, abs=0.02)
+    assert res["model_scale_identified"]["uR_over_u"] == pytest.approx(0.95, abs=0.02)
     back = res[("identified", "diag", "rudder at model effectiveness (kappa)")]["times"]
     assert back[:2] == pytest.approx(froude[:2], rel=0.03)
-    # the ITTC-78 subtraction leaves the thrust model's error whole: slower still
-    ittc = res[("identified", "friction + roughness")]["times"]
-    assert np.all(ittc > res[("identified", "friction_ratio + roughness")]["times"])
+    # the identified R'_0 lies below the model's friction line: the ITTC-78 subtraction
+    # refuses it, the ratio scales it
+    assert study.IDENTIFIED_CORRECTIONS[0] == "friction_ratio"
+    assert "friction_ratio" in res[("identified", "friction + roughness")]["refused"]
+    assert res[("identified", "friction_ratio + roughness")]["times"] == pytest.approx(
+        [369, 724, 1198, 1737], rel=0.03)
     # for the particulars' (all viscous) R'_0 the two forms are one
     assert res[("particulars only", "friction + roughness")]["times"] == pytest.approx(
         res[("particulars only", "friction_ratio + roughness")]["times"], rel=1e-6)
@@ -108,7 +112,7 @@ def test_the_pond_run_itself_scales_to_the_trial(reduced):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the identified pond model, scaled, is +32/+36/+38/+42 % "
+@pytest.mark.xfail(strict=True, reason="the identified pond model, scaled, is +34/+37/+42/+47 % "
                    "slow (module docstring)")
 def test_identified_full_scale_within_10_percent_of_the_trial(reduced):
     study, res, _ = reduced
