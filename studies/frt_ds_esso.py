@@ -149,20 +149,23 @@ FLOOR_RUNS = ["turning/turn_14-Oct-2020_14_29_49.csv", "turning/turn_14-Oct-2020
 
 def model_form_floor(paths, params=PARAMS, segment_s=SEGMENT_S):
     """The 60-s horizon of each run with the coefficients fitted to that run alone (its
-    own back-to-back windows, no diagnosis): what the model form reaches when the
-    training runs cannot be blamed.  (Not a strict floor: the horizon restarts every
-    30 s, the fit's windows every 60 s.)  Per run ``(run, 60-s horizon position RMSD
-    [m])``."""
+    own back-to-back windows from its execute, each log's own wind in the model, no
+    diagnosis): what the model form reaches when the training runs cannot be blamed.
+    (Not a strict floor: the horizon restarts every 30 s, the fit's windows every 60 s.)
+    Per run ``(run, 60-s horizon position RMSD [m])``; to be set beside the model
+    identified with the logged wind."""
     import tempfile
+    from shipman.environment.spec import environment_from_flags
     from shipman.identification import identify_to_run
     rows = []
     for p in paths:
         with tempfile.TemporaryDirectory() as tmp:
             _, path = identify_to_run(SHIP, [p], params=params, columns=COLUMNS, out=Path(tmp) / "fit",
                                       per_trial=False, from_execute=True, segment_s=segment_s,
-                                      diagnose=False)
+                                      diagnose=False, environment=environment_from_flags(wind="logged"))
             own = load_ship(path / "ship.identified.yaml")
-        rows.append((p.name, horizon_table(own, [p])[0]))
+        env = replay_environment(own, {"effects": []}, wind_given=True)
+        rows.append((p.name, horizon_table(own, [p], env)[0]))
     return rows
 
 
@@ -318,11 +321,12 @@ def main(argv=None):
 
     if not args.no_floor:
         floor = model_form_floor([DATA / p for p in FLOOR_RUNS], args.params, args.segment)
-        by_name = {b[0]: h1 for b, h1 in zip(before, ha)}
-        print_table("60-s horizon of the identified model, and with the coefficients fitted to "
-                    "the run itself (what the model form reaches)",
+        by_name = {b[0]: h for b, h in zip(before, horizon[2])}
+        print_table("60-s horizon of the model identified with the logged wind, and with the "
+                    "coefficients fitted to the run itself, its wind in the model too (what "
+                    "the model form reaches)",
                     [(name, by_name[name], f) for name, f in floor],
-                    ("run", "identified [m]", "fitted to this run alone [m]"))
+                    ("run", "identified, logged wind [m]", "fitted to this run alone [m]"))
 
     # what the 60-s horizon misses: the recorded circles drift downwind
     drift = circle_drift_table(identified, sorted((DATA / "turning").glob("*.csv")))
