@@ -339,7 +339,7 @@ def main(argv=None):
 
     # full scale: each correction set
     for label, s in (("identified", ident), ("particulars only", part_a)):
-        rows = []
+        rows, refused = [], set()
         for name, cs in SETS.items():
             if args.quick and name not in QUICK:
                 continue
@@ -347,6 +347,7 @@ def main(argv=None):
                 full = froude_scale(s, LAMBDA, corrections=cs, speed_kn=SPEED_KN)
             except InputError as err:      # an identified R'_0 below the model's friction line
                 results[(label, name)] = {"refused": str(err)}
+                refused.add(str(err))
                 rows.append([name, "refused", *[""] * (len(TIME_HEADER) + 5)])
                 continue
             r = turn(full)
@@ -358,8 +359,7 @@ def main(argv=None):
                     "times against the trial",
                     ["corrections", "R'_0", "w_P0", "epsilon", "n [rpm]", "J_P", "u_R/u",
                      *TIME_HEADER], rows)
-        why = {r["refused"] for k, r in results.items() if k[0] == label and "refused" in r}
-        for w in sorted(why):
+        for w in sorted(refused):
             print(f"\nrefused: {w}")
 
     # diagnostics

@@ -5,13 +5,15 @@ Run:  python studies/frt_ds_esso.py [--out DIR]
 1. Baseline: the particulars-only model (ships/esso_osaka_model.yaml) replayed
    against every turning run: RMSD of position and heading per run.
 2. Identification on a training subset (turning runs of 14 Sep 2020 and three
-   zigzags, :data:`TRAIN`, fitted whole: the approach from rest included), with diagnosis; the held-out runs (:func:`held_out`:
+   zigzags, :data:`TRAIN`, fitted whole: the approach from rest included), with
+   diagnosis; the held-out runs (:func:`held_out`:
    turning runs of 14 Oct 2020 and the other zigzags) replayed before and after,
    with and without the effect found: open loop from the execute, the 60-s horizon
    and the first circle's lag.
 3. What the model form reaches on a few held-out runs fitted to each alone
-   (:func:`model_form_floor`), and the drift of every turning run's circles, recorded
-   and simulated without and with the logged wind (:func:`circle_drift_table`).
+   (:func:`model_form_floor`), the straight approaches against each model's settled
+   speed (:func:`approach_settling`), and the drift of every turning run's circles,
+   recorded and simulated without and with the logged wind (:func:`circle_drift_table`).
 4. The identified model scaled to full scale (1:108.3; the friction correction as a
    ratio, ``shipman.scaling.IDENTIFIED_CORRECTIONS``) and the 1979 trial's 35-deg port
    turn from 7.7 kn predicted (Mikelis & Taylor's Fig. 7 table).
@@ -68,21 +70,23 @@ SEGMENT_S = 60.0
 #: execute, 3.61 m / 11.8 deg / 1.03 m / +0.6 s, and with the logged wind the diagnosis
 #: named (windage scale 0.84 +- 0.06) 3.16 m / 12.4 deg / 1.00 m / -1.0 s; fitted to the
 #: whole logs (:data:`TRAIN_FROM_EXECUTE`) and with k0, 2.31 m / 10.0 deg / 0.92 m / -2.2 s
-#: with the wind the diagnosis names (scale 1.07 +- 0.09); with Nvrr too (Nvvr had sat at
-#: its bound 0 in every fit; now -0.16), 2.59 m / 7.1 deg / 0.87 m / -1.3 s (windage scale
+#: with the wind the diagnosis names (scale 1.07 +- 0.09); with Nvrr too (estimated 0.12,
+#: fitted 0 and 0.007; Nvvr, at its bound 0 in every fit before, leaves it at -0.16),
+#: 2.59 m / 7.1 deg / 0.87 m / -1.3 s (windage scale
 #: 0.90 +- 0.08), and 2.35 m / 7.9 deg / 0.83 m with the logged wind in the model.  Nvrr
 #: was chosen among single additions (Nvvv, Nrrr, Yvvr, Yvrr, Yrrr, aH, xH, lR, mx, tP, wP0,
 #: Xvv/Xvr/Xrr) by these held-out medians, which are therefore a little optimistic.
 PARAMS = "Yv,Yr,Nv,Nr,R0,Yvvv,Nvvr,Nvrr,gammaR_plus,gammaR_minus,epsilon,k0"
 #: the training logs are fitted whole, the approach before the execute included: it is the
 #: straight running from rest at constant rps that shows the thrust against the resistance.
-#: The approaches are 100-200 s long and end before the speed settles (an exponential fitted
-#: to four of them: time constant 62-88 s, towards 0.41-0.46 m/s at 10 rps, 0.34 at 8 rps).
-#: Fitted from the execute, R'_0 came out at 0.0093 (the model's own friction line 0.0234):
-#: the identified model would settle at 0.49 m/s at 10 rps, 0.39 at 8 rps, and Yv, Nr and
-#: Nvvr ended at their bound 0.  Fitted whole (:data:`PARAMS`): R'_0 0.0137, k0 0.321
-#: (estimate 0.293), 0.45 and 0.36 m/s.  Held-out runs are replayed from their execute
-#: either way.
+#: The approaches are 110-200 s long and end before the speed settles
+#: (:func:`approach_settling`: exponentials fitted to the 15 turning runs' approaches settle
+#: towards 0.41-0.54 m/s at 10 rps, median 0.47, and 0.32-0.50 at 8 rps, median 0.34, with
+#: time constants of 36-127 s, so loosely).  Fitted from the execute, R'_0 came out at 0.0093
+#: (the model's own friction line 0.0234), the model settling at 0.49 m/s at 10 rps and
+#: 0.39 at 8 rps, and Yv, Nr and Nvvr ended at their bound 0; fitted whole (:data:`PARAMS`):
+#: R'_0 0.0137, k0 0.321 (estimate 0.293), 0.45 and 0.36 m/s, Yv -0.30, and the held-out
+#: runs predicted better.  Held-out runs are replayed from their execute either way.
 TRAIN_FROM_EXECUTE = False
 #: the same recording cut shorter (turn_cut_X is a part of turn_X): never held out when the
 #: other is trained on
@@ -166,6 +170,43 @@ def model_form_floor(paths, params=PARAMS, segment_s=SEGMENT_S):
             own = load_ship(path / "ship.identified.yaml")
         env = replay_environment(own, {"effects": []}, wind_given=True)
         rows.append((p.name, horizon_table(own, [p], env)[0]))
+    return rows
+
+
+def approach_settling(paths, ships, min_approach_s=60.0):
+    """The straight approaches of the logs, and the speed they settle towards.
+
+    For each log whose propeller runs at one rps for at least ``min_approach_s`` before
+    the execute: U(t) = U_inf (1 - exp(-(t - t0)/tau)) fitted by least squares to the
+    logged surge speed from the propeller's start to the execute, beside the settled
+    speed of each of ``ships`` ({label: ship}) at that rps (its straight-running surge
+    balance, no wind).  Rows ``(run, rps, approach [s], u at the execute, U_inf, tau,
+    {label: settled speed})``.
+    """
+    from scipy.optimize import curve_fit
+    from shipman.analysis.recognise import recognise
+    from shipman.manoeuvres import approach_condition
+    from shipman.models import get_model
+    rows = []
+    for p in paths:
+        tr = read_trial(p, columns=COLUMNS)
+        t, u, n = tr.time, tr.channels["u"], tr.n
+        ke = int(np.searchsorted(t, recognise(tr)["t_execute_s"]))
+        on = np.flatnonzero(np.abs(n[:ke] - n[ke]) > 0.05 * abs(n[ke]))
+        k0 = int(on[-1]) + 1 if on.size else 0
+        if n[ke] <= 0 or t[ke] - t[k0] < min_approach_s:
+            continue
+        tt, uu = t[k0:ke] - t[k0], u[k0:ke]
+
+        def rise(t, U, tau, t0):
+            return U * (1.0 - np.exp(-np.clip(t - t0, 0.0, None) / tau))
+        (U, tau, _), _ = curve_fit(rise, tt, uu, p0=(max(uu[-1], 0.1), 30.0, 0.0))
+        settled = {}
+        for label, sh in ships.items():
+            model = get_model(sh.model)
+            settled[label] = approach_condition(sh, model, model.parameters(sh), rpm=60.0 * n[ke])[1]
+        rows.append((p.name, float(n[ke]), float(tt[-1]), float(np.mean(uu[-10:])), float(U),
+                     float(tau), settled))
     return rows
 
 
@@ -327,6 +368,17 @@ def main(argv=None):
                     "the model form reaches)",
                     [(name, by_name[name], f) for name, f in floor],
                     ("run", "identified, logged wind [m]", "fitted to this run alone [m]"))
+
+    # the approaches: how fast each model runs straight at the logs' rps, against the speed
+    # the logged approaches settle towards
+    fits = {"particulars only": ship, "identified": identified,
+            "identified, logged wind": windy}
+    settle = approach_settling(sorted((DATA / "turning").glob("*.csv")), fits)
+    print_table("Straight approaches (constant rps before the execute): the logged speed and "
+                "its settling value (exponential fit), and each model's settled speed [m/s]",
+                [(r[0], r[1], r[2], r[3], r[4], r[5], *r[6].values()) for r in settle],
+                ("run", "rps", "approach [s]", "u at execute", "settles towards", "tau [s]",
+                 *fits))
 
     # what the 60-s horizon misses: the recorded circles drift downwind
     drift = circle_drift_table(identified, sorted((DATA / "turning").glob("*.csv")))

@@ -42,6 +42,24 @@ def test_held_out_runs_are_neither_trained_on_nor_the_same_recording(study):
     assert all((DATA / p).exists() for p in study.TRAIN)
 
 
+def test_approaches_end_before_the_speed_settles(study):
+    """The approach of 14-Sep 14:16:04 (10 rps from rest, 120 s) ends at 0.345 m/s still
+    rising; its exponential settles towards 0.41 m/s (measured 0.407, time constant 62 s).
+    A zigzag without 60 s of constant rps before its execute gives no row."""
+    from shipman.io.ship import load_ship
+    ship = load_ship(study.SHIP)
+    rows = study.approach_settling([DATA / "turning" / "turn_14-Sep-2020_14_16_04.csv",
+                                    DATA / "zigzag" / "zigzag_31-Jul-2020_13_14_21.csv"],
+                                   {"particulars only": ship})
+    assert len(rows) == 1
+    name, rps, approach, u_exec, settles, tau, settled = rows[0]
+    assert rps == pytest.approx(10.0) and approach == pytest.approx(120.0, abs=2.0)
+    assert u_exec == pytest.approx(0.345, abs=0.005)
+    assert 0.39 < settles < 0.43 and 45.0 < tau < 80.0
+    # the particulars' straight-running balance at the same rps (measured 0.364 m/s)
+    assert settled["particulars only"] == pytest.approx(0.364, abs=0.005)
+
+
 @pytest.mark.slow
 def test_recorded_circles_drift_downwind_and_the_windless_model_does_not(study):
     from shipman.io.ship import load_ship
