@@ -14,9 +14,9 @@ Run:  python studies/frt_ds_esso.py [--out DIR]
    (:func:`model_form_floor`), the straight approaches against each model's settled
    speed (:func:`approach_settling`), and the drift of every turning run's circles,
    recorded and simulated without and with the logged wind (:func:`circle_drift_table`).
-4. The identified model scaled to full scale (1:108.3; the friction correction as a
-   ratio, ``shipman.scaling.IDENTIFIED_CORRECTIONS``) and the 1979 trial's 35-deg port
-   turn from 7.7 kn predicted (Mikelis & Taylor's Fig. 7 table).
+4. The command that scales the identified model to full scale and predicts the 1979
+   trial's 35-deg port turn from 7.7 kn (``studies/esso_osaka_full_scale.py
+   --identified``).
 
 Prints Markdown tables; writes the identify run directory under --out.
 Data: Osaka University FRT-DS-ESSO (CC BY-NC-SA 4.0; Wakita et al. 2022,
@@ -396,20 +396,10 @@ def main(argv=None):
               f"off its direction); simulated without wind {100 * med([r[3][None][0] for r in drift]):.1f}, "
               f"with the logged wind through the windage {100 * med([r[3][1.0][0] for r in drift]):.1f} cm/s")
 
-    # full scale: the 1979 trial's 35-deg port turn from 7.7 kn (Mikelis & Taylor, Fig. 7)
-    sys.path.insert(0, str(ROOT / "studies"))
-    from esso_osaka_full_scale import ANGLES, LAMBDA, MIKELIS, SPEED_KN, TRIAL, turn
-    from shipman.scaling import IDENTIFIED_CORRECTIONS, froude_scale
-    # friction as a ratio: the identified R'_0 balances the model's thrust model
-    # (shipman.scaling); for the particulars' R'_0 the same as ITTC-78
-    times = {label: turn(froude_scale(sh, LAMBDA, speed_kn=SPEED_KN,
-                                      corrections=IDENTIFIED_CORRECTIONS))["times"]
-             for label, sh in (("particulars only", ship), ("identified", identified))}
-    print_table(f"Full scale, 35 deg port turn from {SPEED_KN:g} kn: times to heading change [s]",
-                [(f"{a} deg", t, m, times["particulars only"][i], times["identified"][i])
-                 for i, (a, t, m) in enumerate(zip(ANGLES, TRIAL, MIKELIS))],
-                ("heading change", "trial 1979", "Mikelis & Taylor", "particulars only",
-                 "identified (scaled)"))
+    # full scale: studies/esso_osaka_full_scale.py scales this identification (it imports
+    # this study's identification, so this study does not import it)
+    print(f"\nfull scale (the 1979 trial's 35-deg port turn from 7.7 kn): python "
+          f"studies/esso_osaka_full_scale.py --identified {path / 'ship.identified.yaml'}")
 
 
 if __name__ == "__main__":
