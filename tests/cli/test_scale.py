@@ -73,6 +73,11 @@ def _bad_model(tmp_path, mutate):
      "particulars.scale"),
     ("unknown correction", lambda t: [MODEL, "--factor", "108.3", "--corrections", "friction,magic"],
      "--corrections"),
+    ("both friction forms", lambda t: [MODEL, "--factor", "108.3", "--corrections",
+                                       "friction,friction_ratio"], "friction_ratio"),
+    ("R0 below the friction line", lambda t: [_bad_model(t, lambda d: d.setdefault(
+        "coefficients", {}).update(R0=0.005)), "--factor", "108.3", "--corrections", "friction"],
+     "friction_ratio"),
     ("bad density", lambda t: [MODEL, "--factor", "108.3", "--rho", "1.2"], "--rho"),
     ("bad speed", lambda t: [MODEL, "--factor", "108.3", "--speed-kn", "0"], "--speed-kn"),
     ("bad ship key", lambda t: [_bad_model(t, lambda d: d["particulars"].pop("T_m")),
