@@ -187,6 +187,15 @@ def approach_settling(paths, ships, min_approach_s=60.0):
     from shipman.analysis.recognise import recognise
     from shipman.manoeuvres import approach_condition
     from shipman.models import get_model
+
+    def rise(t, U, tau, t0):
+        return U * (1.0 - np.exp(-np.clip(t - t0, 0.0, None) / tau))
+
+    balances = {}            # label -> (ship, model, parameters) for the surge balance
+    for label, sh in ships.items():
+        model = get_model(sh.model)
+        balances[label] = (sh, model, model.parameters(sh))
+    settled_at = {}          # rps -> {label: settled speed}: the runs share a few rps
     rows = []
     for p in paths:
         tr = read_trial(p, columns=COLUMNS)
@@ -197,16 +206,13 @@ def approach_settling(paths, ships, min_approach_s=60.0):
         if n[ke] <= 0 or t[ke] - t[k0] < min_approach_s:
             continue
         tt, uu = t[k0:ke] - t[k0], u[k0:ke]
-
-        def rise(t, U, tau, t0):
-            return U * (1.0 - np.exp(-np.clip(t - t0, 0.0, None) / tau))
         (U, tau, _), _ = curve_fit(rise, tt, uu, p0=(max(uu[-1], 0.1), 30.0, 0.0))
-        settled = {}
-        for label, sh in ships.items():
-            model = get_model(sh.model)
-            settled[label] = approach_condition(sh, model, model.parameters(sh), rpm=60.0 * n[ke])[1]
-        rows.append((p.name, float(n[ke]), float(tt[-1]), float(np.mean(uu[-10:])), float(U),
-                     float(tau), settled))
+        rps = float(n[ke])
+        if rps not in settled_at:
+            settled_at[rps] = {label: approach_condition(sh, m, P, rpm=60.0 * rps)[1]
+                               for label, (sh, m, P) in balances.items()}
+        rows.append((p.name, rps, float(tt[-1]), float(np.mean(uu[-10:])), float(U),
+                     float(tau), settled_at[rps]))
     return rows
 
 
