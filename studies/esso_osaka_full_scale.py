@@ -4,6 +4,8 @@ Run:  python studies/esso_osaka_full_scale.py [--out DIR] [--identified PATH]
 
 1. The pond data themselves: run 14-Sep-2020 14:16:04 (-35 deg, 10 rps) Froude-scaled
    (times x sqrt(108.3), normalised to the trial's 7.7 kn) against the 1979 trial.
+   Beside it every 35-deg pond turn from an approach (:func:`pond_turns`), scaled alike,
+   with the identified model's replay of each and its turn from a steady approach.
 2. Identification on the pond runs as ``studies/frt_ds_esso.py`` does (its training
    runs, parameters and multiple-shooting windows), unless ``--identified``
    gives a ``ship.identified.yaml``.  The identified model and the particulars-only
@@ -29,6 +31,16 @@ trial):
 - The pond run scaled: 263/540/847/1180 s (0/+6/+3/+3 %).  The run is 10 rps from
   0.345 m/s, still accelerating (its approach would settle near 0.41 m/s): a heavier
   propeller loading than a steady approach at that speed.
+- The pond's other 35-deg turns are to starboard, and scale slower: 14-Sep 13:39:32 (10 rps,
+  0.357 m/s) 317/643/962/1285 s (+21/+26/+17/+12 %), 14-Oct 14:17:39 (8 rps, 0.292 m/s)
+  346/680/1086 s (+32/+33/+32 %; it stops short of 360 deg).  All three approaches are
+  accelerating.  The identified model replays the port run within -4/+1 % and the
+  starboard ones 6-19 % fast; from a steady approach at the same u_0 it turns 16-21 %
+  slower than it replays each (1.16-1.21, 1.02-1.14 and 0.95-0.96 of the logs against
+  0.96-1.01, 0.87-0.94 and 0.81-0.84).  So the one pond run that matches the trial is a
+  port turn on an overloaded propeller; by the model, the same turn from a steady
+  approach would be about 20 % slower, and the pond's starboard turns, at a similar
+  loading, are 12-33 % slower still.  The pond does not pin one full-scale turn to 10 %.
 - Identified model at model scale: it replays the pond run from its execute at
   28.2/55.3/86.7/119.7 s (log 27.9/57.2/89.6/124.9 s), but from a steady approach at the
   Froude speed of 7.7 kn (0.381 m/s, 8.5 rps) it turns at 319/628/1003/1403 s (+22 %),
@@ -73,6 +85,7 @@ from shipman.units import KNOT as KN  # noqa: E402
 from shipman.models import get_model  # noqa: E402
 from shipman.physics import estimation as est  # noqa: E402
 from shipman.physics import propeller, rudder  # noqa: E402
+from shipman.physics.hull import G  # noqa: E402
 from shipman.errors import InputError  # noqa: E402
 from shipman.scaling import IDENTIFIED_CORRECTIONS, froude_scale, reynolds_conditions  # noqa: E402
 
@@ -173,6 +186,43 @@ def identify(out: Path, segment_s=None):
     return path / "ship.identified.yaml"
 
 
+def pond_turns(ship, data=DATA, min_rudder_deg=30.0, min_froude=0.035):
+    """Every 35-deg pond turn from an approach, Froude-scaled, beside ``ship``'s two readings of it.
+
+    For each turning log whose rudder, after the execute (:func:`execute_index`), is
+    held beyond ``min_rudder_deg`` and whose Froude number at the execute is at least
+    ``min_froude`` (the others put the rudder over from rest): the side (``port`` for delta < 0), the propeller's rps
+    and u_0 at the execute, the log's times to heading change Froude-scaled and
+    normalised to 7.7 kn (:func:`pond_run_scaled`), and the ratios to the log's times
+    of ``ship``'s replay of the log from its execute (:func:`pond_replay_times`) and of
+    its turn from a *steady* approach at u_0 (the rps that holds u_0, the same rudder
+    angle).  The runs differ in side and loading; the spread of their scaled times is
+    what the pond can say about one full-scale turn.
+    """
+    import pandas as pd
+
+    rows = []
+    for path in sorted((data / "turning").glob("turn_*.csv")):
+        if path.name.startswith("turn_cut"):       # a part of another recording
+            continue
+        log = pd.read_csv(path).dropna()
+        delta = log["delta_rudder [rad]"].to_numpy()
+        k = execute_index(delta)
+        over = delta[k:][np.abs(delta[k:]) > np.radians(15.0)]
+        held = float(np.round(np.degrees(np.median(over)))) if over.size else 0.0  # whole deg
+        if abs(held) < min_rudder_deg:
+            continue
+        tm, ts, u0 = pond_run_scaled(path)
+        if u0 < min_froude * math.sqrt(G * ship.L):
+            continue
+        steady = turn(ship, speed_kn=u0 / KN, rudder_deg=held, duration_s=3.0 * np.nanmax(tm))
+        rows.append({"run": path.name, "side": "port" if held < 0 else "starboard",
+                     "rudder_deg": held, "rps": float(log["n_prop [rps]"].to_numpy()[k]),
+                     "u0": u0, "scaled": ts, "replay_over_log": pond_replay_times(ship, path) / tm,
+                     "steady_over_log": steady["times"] / tm})
+    return rows
+
+
 # --- predictions ---------------------------------------------------------------------
 def approach_loading(ship, speed_kn):
     """Propeller and rudder-inflow state of steady straight running at ``speed_kn``."""
@@ -195,9 +245,13 @@ def turn(ship, speed_kn=SPEED_KN, rudder_deg=-35.0, duration_s=2600.0):
                                         duration_s=duration_s))
     d = run.result.member(0)
     U = np.hypot(d["u"], d["v"])
-    out = {"times": np.array([run.measures.get(f"time_to_{a}_s", np.nan) for a in ANGLES]),
+
+    def measure(key):                # a measure the turn did not reach is None
+        value = run.measures.get(key)
+        return np.nan if value is None else float(value)
+    out = {"times": np.array([measure(f"time_to_{a}_s") for a in ANGLES]),
            "U_end_over_U0": float(U[-1] / U[0]), "r_end": float(abs(d["r"][-1]) * ship.L / U[-1]),
-           "tactical_diameter_L": run.measures.get("tactical_diameter_m", np.nan) / ship.L}
+           "tactical_diameter_L": measure("tactical_diameter_m") / ship.L}
     out.update(approach_loading(ship, speed_kn))
     return out
 
@@ -256,6 +310,11 @@ def full_scale_particulars_fixed(full_ship, speed_kn=SPEED_KN):
 # --- tables ------------------------------------------------------------------------------
 def pct(t, ref):
     return f"{t:.0f} ({100 * (t / ref - 1):+.0f} %)"
+
+
+def _ratio_range(ratios):
+    r = np.asarray(ratios)[np.isfinite(ratios)]
+    return f"{r.min():.2f}-{r.max():.2f}"
 
 
 def times_row(label, r, extra=()):
@@ -336,6 +395,18 @@ def main(argv=None):
                 "turn at the 7.7-kn Froude speed (0.381 m/s), times x sqrt(108.3)",
                 ["", *(f"replay {a}" for a in ANGLES), *(f"{a} deg [s]" for a in ANGLES),
                  "U_end/U_0", "r'_end"], rows)
+
+    if have_data:
+        results["pond_turns"] = pond_turns(ident)
+        print_table("The pond's 35-deg turns from an approach, Froude-scaled and normalised to 7.7 kn "
+                    "(against the port trial), and the identified model's replay of each from its "
+                    "execute and its turn from a steady approach at the same u_0, as ratios to the log",
+                    ["run", "side", "rps", "u_0 [m/s]", *(f"{a} deg [s]" for a in ANGLES),
+                     "replay / log", "steady approach / log"],
+                    [[r["run"], r["side"], f"{r['rps']:g}", f"{r['u0']:.3f}",
+                      *(pct(t, ref) if np.isfinite(t) else "-" for t, ref in zip(r["scaled"], TRIAL)),
+                      _ratio_range(r["replay_over_log"]), _ratio_range(r["steady_over_log"])]
+                     for r in results["pond_turns"]])
 
     # full scale: each correction set
     for label, s in (("identified", ident), ("particulars only", part_a)):

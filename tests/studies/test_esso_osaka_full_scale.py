@@ -18,7 +18,9 @@ is not re-run here).  What the study established with it, 35 deg port turn from
 - The particulars-only model through the same corrections: +55/+66/+69/+70 %; the
   particulars-only full-scale file with R'_0 at 7.7 kn and the roughness allowance
   +62/+72/+74/+75 % (as is: +67/+77/+80/+82 %).
-- The pond run itself Froude-scaled: 263/540/847/1180 s (0/+6/+3/+3 %).
+- The pond run itself Froude-scaled: 263/540/847/1180 s (0/+6/+3/+3 %); the pond's two
+  other 35-deg turns from an approach are to starboard and scale +12..+33 % slow; from a
+  steady approach the model turns 16-21 % slower than it replays each accelerating one.
 """
 
 import importlib.util
@@ -117,3 +119,20 @@ def test_the_pond_run_itself_scales_to_the_trial(reduced):
 def test_identified_full_scale_within_10_percent_of_the_trial(reduced):
     study, res, _ = reduced
     assert res[("identified", study.RECOMMENDED)]["times"] == pytest.approx(study.TRIAL, rel=0.10)
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not POND_RUN.exists(), reason="FRT-DS-ESSO data absent")
+def test_the_pond_turns_spread_by_side_and_the_steady_approach_is_slower(reduced):
+    study, res, _ = reduced
+    turns = res["pond_turns"]
+    assert {r["side"] for r in turns} == {"port", "starboard"}
+    port = [r for r in turns if r["run"] == POND_RUN.name]
+    assert len(port) == 1 and port[0]["scaled"] == pytest.approx(res["pond_scaled"])
+    for r in turns:
+        assert abs(r["rudder_deg"]) == 35.0 and r["u0"] > 0.2, r["run"]
+        # the approaches are accelerating: from a steady one the model turns more slowly
+        assert np.all(r["steady_over_log"][np.isfinite(r["steady_over_log"])]
+                      > r["replay_over_log"][np.isfinite(r["replay_over_log"])] + 0.05), r["run"]
+        if r["side"] == "starboard":       # the pond's starboard turns: > 10 % slower than the port trial
+            assert r["scaled"][0] > 1.10 * study.TRIAL[0], r["run"]
