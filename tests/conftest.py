@@ -1,11 +1,6 @@
-import sys
-from pathlib import Path
-
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-SHIPS = ROOT / "ships"
-SHARED = ROOT.parent / "shared"
+from _paths import SHIPS
 
 
 @pytest.fixture

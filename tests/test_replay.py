@@ -4,7 +4,6 @@ import numpy as np
 import pytest
 
 from shipman.analysis.recognise import measured_measures, recognise
-from shipman.io.ship import load_ship
 from shipman.io.trial import read_trial, write_trial
 from shipman.manoeuvres import Manoeuvre, run_manoeuvre
 from shipman.replay import replay

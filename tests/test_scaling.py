@@ -7,7 +7,6 @@ x sqrt(lambda) and distances x lambda (the nondimensional coefficients carry ove
 import math
 from pathlib import Path
 
-import numpy as np
 import pytest
 import yaml
 
@@ -15,7 +14,7 @@ from shipman.errors import InputError
 from shipman.io.ship import load_ship, ship_from_dict
 from shipman.manoeuvres import Manoeuvre, run_manoeuvre
 from shipman.units import KNOT as KN
-from shipman.scaling import (CORRECTIONS, DEFAULT_CORRECTIONS, IDENTIFIED_CORRECTIONS,
+from shipman.scaling import (DEFAULT_CORRECTIONS, IDENTIFIED_CORRECTIONS,
                              friction_coefficient, froude_scale, full_scale_wake,
                              parse_corrections, reynolds_conditions, roughness_allowance)
 

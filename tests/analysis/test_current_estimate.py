@@ -13,7 +13,7 @@ from shipman.errors import InputError
 from shipman.io.ship import load_ship
 from shipman.manoeuvres import Manoeuvre, run_manoeuvre
 
-from conftest import SHIPS
+from _paths import SHIPS
 
 
 def _turn_720(ship, speed, sset, rudder=35.0, duration=None):

@@ -13,7 +13,7 @@ import yaml
 from shipman.analysis.least_squares import fit
 from shipman.analysis.problem import FitProblem, noise_sigma
 from shipman.analysis.sensitivity import sensitivity
-from shipman.identification import identify_to_run, model_coefficients, sensitivity_to_run
+from shipman.identification import identify_to_run, model_coefficients
 from shipman.io.ship import load_ship
 from shipman.io.trial import read_trial
 

@@ -1,7 +1,6 @@
 """CLI end to end: each manoeuvre, --json, bad input (exit 2), interruption."""
 
 import json
-import os
 import signal
 import subprocess
 import sys

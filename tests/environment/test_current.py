@@ -15,7 +15,7 @@ from shipman.manoeuvres import Manoeuvre, run_manoeuvre
 from shipman.models import IN, IU, N_STATES, get_model
 from shipman.programs import Constant
 
-from conftest import SHIPS
+from _paths import SHIPS
 
 
 def _ship_or_skip(name):

@@ -19,10 +19,10 @@ from shipman.environment.waves import (Waves, asymptotic_drift_integrals, biline
 from shipman.errors import InputError
 from shipman.io.ship import load_ship
 from shipman.manoeuvres import approach_condition
-from shipman.models import IN, IPSI, IU, N_STATES, get_model
+from shipman.models import IN, IU, N_STATES, get_model
 from shipman.programs import Constant
 
-from conftest import SHIPS
+from _paths import SHIPS
 
 RHO, G = 1025.0, 9.81
 

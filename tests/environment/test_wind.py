@@ -20,7 +20,7 @@ from shipman.io.ship import load_ship
 from shipman.models import IN, IPSI, IU, IV, N_STATES, get_model
 from shipman.programs import Constant
 
-from conftest import SHARED, SHIPS
+from _paths import SHARED, SHIPS
 
 GAMMAS = np.radians(np.arange(-180.0, 181.0, 7.5))
 
@@ -104,7 +104,7 @@ def test_isherwood_symmetry_and_table_value():
     np.testing.assert_allclose(CYm, -CY, atol=1e-14)
     np.testing.assert_allclose(CNm, -CN, atol=1e-14)
     # hand evaluation of Isherwood's regression at 90 deg (row 90 of his table)
-    L, B, AL, AF, S, C = 320.0, 58.0, 4500.0, 1200.0, 420.0, 180.0
+    L, B, AF, S, C = 320.0, 58.0, 1200.0, 420.0, 180.0      # A_L has no term in this row
     cx90 = -(0.355 - 0.247 * S / L + 0.018 * 1.0)
     cy90 = 0.889 + 0.138 * 2 * AF / B ** 2 - 0.66 * C / L
     cn90 = 0.2627 - 0.508 * C / L

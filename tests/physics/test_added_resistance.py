@@ -12,7 +12,7 @@ from shipman.environment.waves import Waves, added_resistance_hull, closed_water
 from shipman.io.ship import load_ship
 from shipman.physics import added_resistance as aw
 
-from conftest import SHIPS
+from _paths import SHIPS
 
 G = aw.G
 #: head-sea C_AW peaks of the S-175 at these Froude numbers: ShipX (VERES) strip theory,

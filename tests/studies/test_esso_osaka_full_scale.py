@@ -29,7 +29,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import ROOT
+from _paths import ROOT
 
 FIXTURE = ROOT / "tests" / "studies" / "data" / "esso_osaka_identified.yaml"
 POND_RUN = ROOT.parent / "shared" / "data" / "frt-ds-esso" / "data" / "turning" / \

@@ -15,7 +15,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import ROOT
+from _paths import ROOT
 
 DATA = ROOT.parent / "shared" / "data" / "frt-ds-esso" / "data"
 pytestmark = pytest.mark.skipif(not DATA.exists(), reason="FRT-DS-ESSO data absent")

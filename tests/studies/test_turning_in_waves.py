@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-from conftest import ROOT
+from _paths import ROOT
 
 
 def _study():

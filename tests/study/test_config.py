@@ -2,7 +2,7 @@
 
 import pytest
 
-from _study_util import FIT, TANKER, read_json, run_cli, write_study
+from _study_util import FIT, TANKER, run_cli, write_study
 from shipman.errors import InputError
 from shipman.study.config import load_study, study_from_dict
 
