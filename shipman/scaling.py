@@ -213,10 +213,12 @@ def reynolds_conditions(ship, scale, speed_kn, rho_ship=1025.0, ks_m=HULL_ROUGHN
 def scale_effect_corrections(coefficients, cond, corrections) -> tuple[dict, list]:
     """Apply the named corrections to nondimensional MMG coefficients.
 
-    ``cond`` is :func:`reynolds_conditions`' dict.  Returns the new
-    coefficients and the record: one dict per correction applied, with the
-    coefficient, its value before and after, the formula and its source.
+    ``cond`` is :func:`reynolds_conditions`' dict; ``corrections`` names, checked by
+    :func:`parse_corrections` (an unknown name, or both friction forms, is refused).
+    Returns the new coefficients and the record: one dict per correction applied, with
+    the coefficient, its value before and after, the formula and its source.
     """
+    corrections = parse_corrections(corrections)
     c = dict(coefficients)
     rec = []
     k1, S, dcf = cond["form_factor"], cond["S_over_Ld"], cond["dC_F"]

@@ -16,7 +16,8 @@ from shipman.manoeuvres import Manoeuvre, run_manoeuvre
 from shipman.units import KNOT as KN
 from shipman.scaling import (DEFAULT_CORRECTIONS, IDENTIFIED_CORRECTIONS,
                              friction_coefficient, froude_scale, full_scale_wake,
-                             parse_corrections, reynolds_conditions, roughness_allowance)
+                             parse_corrections, reynolds_conditions, roughness_allowance,
+                             scale_effect_corrections)
 
 ROOT = Path(__file__).resolve().parents[1]
 MODEL = ROOT / "ships" / "esso_osaka_model.yaml"
@@ -199,3 +200,14 @@ def test_friction_as_a_ratio(model):
         froude_scale(below, LAM, corrections=("friction",), speed_kn=7.7)
     full = froude_scale(below, LAM, corrections=IDENTIFIED_CORRECTIONS, speed_kn=7.7)
     assert full.coefficients["R0"] == pytest.approx(0.5 * line * ratio + cond["dC_F"] * cond["S_over_Ld"])
+
+
+def test_the_corrections_are_checked_where_they_are_applied(model):
+    """``scale_effect_corrections`` called directly refuses what ``froude_scale`` refuses."""
+    cond = reynolds_conditions(model, LAM, 7.7)
+    with pytest.raises(InputError, match="two forms"):
+        scale_effect_corrections(model.coefficients, cond, ("friction", "friction_ratio"))
+    with pytest.raises(InputError, match="unknown correction 'wakes'"):
+        scale_effect_corrections(model.coefficients, cond, ("wakes",))
+    c, rec = scale_effect_corrections(model.coefficients, cond, ("wake", "friction_ratio"))
+    assert [r["correction"] for r in rec][0] == "friction_ratio"      # applied in CORRECTIONS order
