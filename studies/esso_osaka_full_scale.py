@@ -36,11 +36,12 @@ trial):
   346/680/1086 s (+32/+33/+32 %; it stops short of 360 deg).  All three approaches are
   accelerating.  The identified model replays the port run within -4/+1 % and the
   starboard ones 6-19 % fast; from a steady approach at the same u_0 it turns 16-21 %
-  slower than it replays each (1.16-1.21, 1.02-1.14 and 0.95-0.96 of the logs against
-  0.96-1.01, 0.87-0.94 and 0.81-0.84).  So the one pond run that matches the trial is a
-  port turn on an overloaded propeller; by the model, the same turn from a steady
-  approach would be about 20 % slower, and the pond's starboard turns, at a similar
-  loading, are 12-33 % slower still.  The pond does not pin one full-scale turn to 10 %.
+  slower than it replays each (port, starboard 10 rps, starboard 8 rps: 1.16-1.21,
+  1.02-1.14 and 0.95-0.96 of the logs against 0.96-1.01, 0.87-0.94 and 0.81-0.84).  So
+  the one pond run that matches the trial is a port turn on an overloaded propeller; by
+  the model the same turn from a steady approach would be about 20 % slower, and the
+  pond's starboard turns, from similar approaches, scale 12-33 % slower than the trial.
+  The pond does not pin one full-scale turn to 10 %.
 - Identified model at model scale: it replays the pond run from its execute at
   28.2/55.3/86.7/119.7 s (log 27.9/57.2/89.6/124.9 s), but from a steady approach at the
   Froude speed of 7.7 kn (0.381 m/s, 8.5 rps) it turns at 319/628/1003/1403 s (+22 %),
@@ -191,8 +192,8 @@ def pond_turns(ship, data=DATA, min_rudder_deg=30.0, min_froude=0.035):
 
     For each turning log whose rudder, after the execute (:func:`execute_index`), is
     held beyond ``min_rudder_deg`` and whose Froude number at the execute is at least
-    ``min_froude`` (the others put the rudder over from rest): the side (``port`` for delta < 0), the propeller's rps
-    and u_0 at the execute, the log's times to heading change Froude-scaled and
+    ``min_froude`` (the others put the rudder over from rest): the side (``port`` for
+    delta < 0), the propeller's rps and u_0 at the execute, the log's times to heading change Froude-scaled and
     normalised to 7.7 kn (:func:`pond_run_scaled`), and the ratios to the log's times
     of ``ship``'s replay of the log from its execute (:func:`pond_replay_times`) and of
     its turn from a *steady* approach at u_0 (the rps that holds u_0, the same rudder
@@ -249,6 +250,7 @@ def turn(ship, speed_kn=SPEED_KN, rudder_deg=-35.0, duration_s=2600.0):
     def measure(key):                # a measure the turn did not reach is None
         value = run.measures.get(key)
         return np.nan if value is None else float(value)
+
     out = {"times": np.array([measure(f"time_to_{a}_s") for a in ANGLES]),
            "U_end_over_U0": float(U[-1] / U[0]), "r_end": float(abs(d["r"][-1]) * ship.L / U[-1]),
            "tactical_diameter_L": measure("tactical_diameter_m") / ship.L}
