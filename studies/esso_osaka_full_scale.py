@@ -193,7 +193,7 @@ def pond_turns(ship, data=DATA, min_rudder_deg=30.0, min_froude=0.035):
     For each turning log whose rudder, after the execute (:func:`execute_index`), is
     held beyond ``min_rudder_deg`` and whose Froude number at the execute is at least
     ``min_froude`` (the others put the rudder over from rest): the side (``port`` for
-    delta < 0), the propeller's rps and u_0 at the execute, the log's times to heading change Froude-scaled and
+    """Every 35-deg pond turn from an approach, Froude-scaled, beside ``ship``'s readings of it.
     normalised to 7.7 kn (:func:`pond_run_scaled`), and the ratios to the log's times
     of ``ship``'s replay of the log from its execute (:func:`pond_replay_times`) and of
     its turn from a *steady* approach at u_0 (the rps that holds u_0, the same rudder
