@@ -188,17 +188,17 @@ def identify(out: Path, segment_s=None):
 
 
 def pond_turns(ship, data=DATA, min_rudder_deg=30.0, min_froude=0.035):
-    """Every 35-deg pond turn from an approach, Froude-scaled, beside ``ship``'s two readings of it.
+    """Every 35-deg pond turn from an approach, Froude-scaled, beside ``ship``'s readings of it.
 
     For each turning log whose rudder, after the execute (:func:`execute_index`), is
     held beyond ``min_rudder_deg`` and whose Froude number at the execute is at least
     ``min_froude`` (the others put the rudder over from rest): the side (``port`` for
-    """Every 35-deg pond turn from an approach, Froude-scaled, beside ``ship``'s readings of it.
-    normalised to 7.7 kn (:func:`pond_run_scaled`), and the ratios to the log's times
-    of ``ship``'s replay of the log from its execute (:func:`pond_replay_times`) and of
-    its turn from a *steady* approach at u_0 (the rps that holds u_0, the same rudder
-    angle).  The runs differ in side and loading; the spread of their scaled times is
-    what the pond can say about one full-scale turn.
+    delta < 0), the propeller's rps and u_0 at the execute, the log's times to heading
+    change Froude-scaled and normalised to 7.7 kn (:func:`pond_run_scaled`), and the
+    ratios to the log's times of ``ship``'s replay of the log from its execute
+    (:func:`pond_replay_times`) and of its turn from a *steady* approach at u_0 (the rps
+    that holds u_0, the same rudder angle).  The runs differ in side and loading; the
+    spread of their scaled times is what the pond can say about one full-scale turn.
     """
     import pandas as pd
 
