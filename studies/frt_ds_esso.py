@@ -10,7 +10,11 @@ Run:  python studies/frt_ds_esso.py [--out DIR]
    turning runs of 14 Oct 2020 and the other zigzags) replayed before and after,
    with and without the effect found: open loop from the execute, the 60-s horizon
    and the first circle's lag.
-3. What the model form reaches on a few held-out runs fitted to each alone
+3. What the 60-s horizon's error is made of (:func:`horizon_drift`; with the logged-wind
+   model on the held-out runs: median 0.83 m, of which each window's drift
+   b t, |b| 2.1 cm/s in a direction unrelated to the logged wind -- downwind -0.34 cm/s,
+   across +0.11 -- leaves 0.33 m; the model's speed starts 0.2 cm/s off and ends 2.1
+   cm/s off), what the model form reaches on a few held-out runs fitted to each alone
    (:func:`model_form_floor`), the straight approaches against each model's settled
    speed (:func:`approach_settling`), and the drift of every turning run's circles,
    recorded and simulated without and with the logged wind (:func:`circle_drift_table`).
@@ -143,6 +147,54 @@ def horizon_table(ship, paths, environment_for=None, horizon_s=60.0, every_s=30.
         env = environment_for(tr) if environment_for else None
         _, rmsd, _, _ = replay_windows(ship, tr, horizon_s, environment=env, every_s=every_s)
         out.append(rmsd["position_m"])
+    return out
+
+
+def horizon_drift(ship, paths, environment_for=None, horizon_s=60.0, every_s=30.0):
+    """What the horizon's position error is made of: a drift, or more.
+
+    Per window of :func:`horizon_table`: the position error (simulated - logged) fitted
+    as ``b t`` from the window's start, ``b`` a velocity in the pond frame (the track
+    drifting off as a whole: a current, a wind push, a speed error the model takes on
+    and keeps), and the model's speed error (simulated - logged) over the window's first
+    and last 0.5 s.  ``b`` is split into its components towards where the logged true
+    wind blows (downwind) and across it, beside the window's mean true wind speed, to see
+    whether the drift the model misses follows the wind the model already has.  Returns
+    a dict: per run ``runs`` (name, position RMSD, RMSD left after each window's ``b t``),
+    per window arrays ``downwind``, ``crosswind`` [m/s] (of ``b``), ``speed_start``,
+    ``speed_end`` [m/s], ``wind`` [m/s], and ``corr_downwind_wind`` (of ``downwind`` with
+    ``wind``).
+    """
+    from shipman.identification import prepare_trials
+    from shipman.simulation import replay_windows
+    runs, cols = [], {k: [] for k in ("downwind", "crosswind", "speed_start", "speed_end",
+                                      "wind")}
+    for p in paths:
+        tr = prepare_trials([read_trial(p, columns=COLUMNS)], from_execute=True)[0]
+        env = environment_for(tr) if environment_for else None
+        frame, _, _, _ = replay_windows(ship, tr, horizon_s, environment=env, every_s=every_s)
+        err2 = left2 = 0.0
+        for _, g in frame.groupby("trial", sort=False):
+            t = g["time_s"].to_numpy()
+            tt = t - t[0]
+            e = np.c_[(g["x_sim_m"] - g["x_m"]).to_numpy(), (g["y_sim_m"] - g["y_m"]).to_numpy()]
+            b = tt @ e / (tt @ tt)                           # least squares e = b t, per axis
+            err2 += float(np.sum(e * e))
+            left2 += float(np.sum((e - np.outer(tt, b)) ** 2))
+            m = (tr.time >= t[0]) & (tr.time <= t[-1])
+            frm = tr.channels["wind_from"][m]               # the true wind, from [rad]
+            towards = np.arctan2(-np.mean(np.sin(frm)), -np.mean(np.cos(frm)))
+            cols["downwind"].append(float(b[0] * np.cos(towards) + b[1] * np.sin(towards)))
+            cols["crosswind"].append(float(-b[0] * np.sin(towards) + b[1] * np.cos(towards)))
+            cols["wind"].append(float(np.mean(tr.channels["wind_speed"][m])))
+            du = (g["speed_sim_mps"] - g["speed_mps"]).to_numpy()
+            k = max(1, int(round(0.5 / tr.dt)))
+            cols["speed_start"].append(float(np.mean(du[:k])))
+            cols["speed_end"].append(float(np.mean(du[-k:])))
+        n = len(frame)
+        runs.append((p.name, float(np.sqrt(err2 / n)), float(np.sqrt(left2 / n))))
+    out = {"runs": runs, **{k: np.asarray(v) for k, v in cols.items()}}
+    out["corr_downwind_wind"] = float(np.corrcoef(out["downwind"], out["wind"])[0, 1])
     return out
 
 
@@ -365,6 +417,22 @@ def main(argv=None):
           f"{np.median([a[2] for a in after]):.1f} deg; 60-s horizon position "
           f"{np.median(hb):.2f} -> {np.median(ha):.2f} m; first-circle lag (turning runs) "
           f"{_median([b[3] for b in before]):+.1f} -> {_median([a[3] for a in after]):+.1f} s")
+
+    # what the 60-s horizon's error is made of (the model with the logged wind)
+    shape = horizon_drift(windy, held, logged_wind)
+    print_table("60-s horizon of the model identified with the logged wind: position RMSD, and "
+                "what is left when each window's error is taken as a velocity offset b t",
+                [(name, total, left) for name, total, left in shape["runs"]],
+                ("run", "60-s horizon [m]", "left after b t [m]"))
+    med = np.median
+    print(f"\nmedians: {med([r[1] for r in shape['runs']]):.2f} m -> "
+          f"{med([r[2] for r in shape['runs']]):.2f} m; the drift b per window "
+          f"{100 * med(np.hypot(shape['downwind'], shape['crosswind'])):.2f} cm/s, downwind "
+          f"{100 * med(shape['downwind']):+.2f} cm/s, across the wind "
+          f"{100 * med(shape['crosswind']):+.2f} cm/s, its downwind part correlated with the "
+          f"true wind speed {shape['corr_downwind_wind']:+.2f}; speed error |.| "
+          f"{100 * med(np.abs(shape['speed_start'])):.2f} cm/s at the window's start, "
+          f"{100 * med(np.abs(shape['speed_end'])):.2f} at its end ({len(shape['wind'])} windows)")
 
     if not args.no_floor:
         floor = model_form_floor([DATA / p for p in FLOOR_RUNS], args.params, args.segment)

@@ -104,3 +104,27 @@ def test_the_pond_identification_names_the_logged_wind_and_predicts_held_out_tur
     for b, a in zip(before, after):
         assert a[1] < b[1] and a[2] < 0.25 * b[2], (b, a)
     assert np.mean([a[1] / b[1] for b, a in zip(before, after)]) < 0.8
+
+
+@pytest.mark.slow
+def test_the_horizon_error_is_mostly_a_drift_that_does_not_follow_the_wind(study):
+    """The 60-s horizon of the identified model (the committed fixture of the full-scale
+    study) with the logged wind, on the held-out runs: each window's error taken as a drift
+    b t leaves 0.35 m of the median 0.88 m; the model's speed starts right (0.2 cm/s) and
+    is off by 2.2 cm/s at the window's end; the drift, 2.1 cm/s, is not a downwind push
+    the windage misses (its downwind part -0.26 cm/s, correlation with the wind speed
+    -0.16)."""
+    from shipman.io.ship import load_ship
+    ship = load_ship(ROOT / "tests" / "studies" / "data" / "esso_osaka_identified.yaml")
+    env = study.replay_environment(ship, {"effects": [{"name": "wind",
+                                                       "parameters": {"scale": 1.0}}]})
+    held = study.held_out()
+    shape = study.horizon_drift(ship, held, env)
+    total, left = (np.array([r[i] for r in shape["runs"]]) for i in (1, 2))
+    assert total == pytest.approx(study.horizon_table(ship, held, env))   # the table's RMSD
+    assert np.all(left < 0.65 * total) and np.median(left) < 0.45 * np.median(total)
+    assert np.median(np.abs(shape["speed_start"])) < 0.005 < np.median(np.abs(shape["speed_end"]))
+    drift = np.hypot(shape["downwind"], shape["crosswind"])
+    assert 0.01 < np.median(drift) < 0.04
+    assert abs(np.median(shape["downwind"])) < 0.25 * np.median(drift)
+    assert abs(shape["corr_downwind_wind"]) < 0.4
