@@ -14,7 +14,8 @@ Run:  python studies/frt_ds_esso.py [--out DIR]
    model on the held-out runs: median 0.83 m, of which each window's drift
    b t, |b| 2.1 cm/s in a direction unrelated to the logged wind -- downwind -0.34 cm/s,
    across +0.11 -- leaves 0.33 m; the model's speed starts 0.2 cm/s off and ends 2.1
-   cm/s off), what the model form reaches on a few held-out runs fitted to each alone
+   cm/s off; the heading ends 7.7 deg off, and the logged wind, yaw rate and rudder
+   explain 6 % of the rate its error grows at), what the model form reaches on a few held-out runs fitted to each alone
    (:func:`model_form_floor`), the straight approaches against each model's settled
    speed (:func:`approach_settling`), and the drift of every turning run's circles,
    recorded and simulated without and with the logged wind (:func:`circle_drift_table`).
@@ -159,16 +160,21 @@ def horizon_drift(ship, paths, environment_for=None, horizon_s=60.0, every_s=30.
     and keeps), and the model's speed error (simulated - logged) over the window's first
     and last 0.5 s.  ``b`` is split into its components towards where the logged true
     wind blows (downwind) and across it, beside the window's mean true wind speed, to see
-    whether the drift the model misses follows the wind the model already has.  Returns
-    a dict: per run ``runs`` (name, position RMSD, RMSD left after each window's ``b t``),
+    whether the drift the model misses follows the wind the model already has.  And the
+    heading error: at the window's end, and the rate it grows at (fitted as ``c t``),
+    regressed on what the log knows of the window (mean apparent-wind terms V^2 sin g and
+    V^2 sin 2g, yaw rate, rudder angle) to see how much of it they explain.  Returns a
+    dict: per run ``runs`` (name, position RMSD, RMSD left after each window's ``b t``),
     per window arrays ``downwind``, ``crosswind`` [m/s] (of ``b``), ``speed_start``,
-    ``speed_end`` [m/s], ``wind`` [m/s], and ``corr_downwind_wind`` (of ``downwind`` with
-    ``wind``).
+    ``speed_end`` [m/s], ``wind`` [m/s], ``heading_end`` [deg], ``heading_rate``
+    [deg/s]; ``corr_downwind_wind`` (of ``downwind`` with ``wind``) and
+    ``heading_rate_explained`` (the regression's R^2).
     """
     from shipman.identification import prepare_trials
     from shipman.simulation import replay_windows
     runs, cols = [], {k: [] for k in ("downwind", "crosswind", "speed_start", "speed_end",
-                                      "wind")}
+                                      "wind", "heading_end", "heading_rate")}
+    logged = []              # per window: what the log knows that could explain the heading
     for p in paths:
         tr = prepare_trials([read_trial(p, columns=COLUMNS)], from_execute=True)[0]
         env = environment_for(tr) if environment_for else None
@@ -191,10 +197,20 @@ def horizon_drift(ship, paths, environment_for=None, horizon_s=60.0, every_s=30.
             k = max(1, int(round(0.5 / tr.dt)))
             cols["speed_start"].append(float(np.mean(du[:k])))
             cols["speed_end"].append(float(np.mean(du[-k:])))
+            dpsi = (g["heading_sim_deg"] - g["heading_deg"]).to_numpy()
+            dpsi = (dpsi + 180.0) % 360.0 - 180.0
+            cols["heading_end"].append(float(dpsi[-1]))
+            cols["heading_rate"].append(float(tt @ dpsi / (tt @ tt)))
+            V, gam = tr.channels["wind_rel_speed"][m], tr.channels["wind_rel_angle"][m]
+            logged.append((np.mean(V * V * np.sin(gam)), np.mean(V * V * np.sin(2.0 * gam)),
+                           np.mean(g["r_degps"]), np.mean(g["rudder_deg"]), 1.0))
         n = len(frame)
         runs.append((p.name, float(np.sqrt(err2 / n)), float(np.sqrt(left2 / n))))
     out = {"runs": runs, **{k: np.asarray(v) for k, v in cols.items()}}
     out["corr_downwind_wind"] = float(np.corrcoef(out["downwind"], out["wind"])[0, 1])
+    A, y = np.asarray(logged), out["heading_rate"]
+    fit, *_ = np.linalg.lstsq(A, y, rcond=None)
+    out["heading_rate_explained"] = float(1.0 - np.var(y - A @ fit) / np.var(y))
     return out
 
 
@@ -432,7 +448,11 @@ def main(argv=None):
           f"{100 * med(shape['crosswind']):+.2f} cm/s, its downwind part correlated with the "
           f"true wind speed {shape['corr_downwind_wind']:+.2f}; speed error |.| "
           f"{100 * med(np.abs(shape['speed_start'])):.2f} cm/s at the window's start, "
-          f"{100 * med(np.abs(shape['speed_end'])):.2f} at its end ({len(shape['wind'])} windows)")
+          f"{100 * med(np.abs(shape['speed_end'])):.2f} at its end; heading error |.| at the "
+          f"end {med(np.abs(shape['heading_end'])):.1f} deg, growing at "
+          f"{med(np.abs(shape['heading_rate'])):.3f} deg/s, of which the logged wind, yaw rate "
+          f"and rudder explain {100 * shape['heading_rate_explained']:.0f} % "
+          f"({len(shape['wind'])} windows)")
 
     if not args.no_floor:
         floor = model_form_floor([DATA / p for p in FLOOR_RUNS], args.params, args.segment)

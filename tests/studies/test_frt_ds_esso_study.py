@@ -113,7 +113,8 @@ def test_the_horizon_error_is_mostly_a_drift_that_does_not_follow_the_wind(study
     b t leaves 0.35 m of the median 0.88 m; the model's speed starts right (0.2 cm/s) and
     is off by 2.2 cm/s at the window's end; the drift, 2.1 cm/s, is not a downwind push
     the windage misses (its downwind part -0.26 cm/s, correlation with the wind speed
-    -0.16)."""
+    -0.16).  The heading is 8.3 deg off at the window's end, and the logged wind, yaw rate
+    and rudder explain 5 % of the rate its error grows at."""
     from shipman.io.ship import load_ship
     ship = load_ship(ROOT / "tests" / "studies" / "data" / "esso_osaka_identified.yaml")
     env = study.replay_environment(ship, {"effects": [{"name": "wind",
@@ -128,3 +129,5 @@ def test_the_horizon_error_is_mostly_a_drift_that_does_not_follow_the_wind(study
     assert 0.01 < np.median(drift) < 0.04
     assert abs(np.median(shape["downwind"])) < 0.25 * np.median(drift)
     assert abs(shape["corr_downwind_wind"]) < 0.4
+    assert 4.0 < np.median(np.abs(shape["heading_end"])) < 15.0
+    assert shape["heading_rate_explained"] < 0.25
