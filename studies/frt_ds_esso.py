@@ -15,8 +15,8 @@ Run:  python studies/frt_ds_esso.py [--out DIR]
    b t, |b| 2.1 cm/s in a direction unrelated to the logged wind -- downwind -0.34 cm/s,
    across +0.11 -- leaves 0.33 m; the model's speed starts 0.2 cm/s off and ends 2.1
    cm/s off; the heading ends 7.7 deg off, and the logged wind, yaw rate and rudder
-   explain 6 % of the rate its error grows at), what the model form reaches on a few held-out runs fitted to each alone
-   (:func:`model_form_floor`), the straight approaches against each model's settled
+   explain 6 % of the rate its error grows at), what the model form reaches on a few
+   held-out runs fitted to each alone (:func:`model_form_floor`), the straight approaches against each model's settled
    speed (:func:`approach_settling`), and the drift of every turning run's circles,
    recorded and simulated without and with the logged wind (:func:`circle_drift_table`).
 4. The command that scales the identified model to full scale and predicts the 1979
@@ -172,46 +172,50 @@ def horizon_drift(ship, paths, environment_for=None, horizon_s=60.0, every_s=30.
     """
     from shipman.identification import prepare_trials
     from shipman.simulation import replay_windows
-    runs, cols = [], {k: [] for k in ("downwind", "crosswind", "speed_start", "speed_end",
-                                      "wind", "heading_end", "heading_rate")}
-    logged = []              # per window: what the log knows that could explain the heading
+    runs, windows = [], []
     for p in paths:
         tr = prepare_trials([read_trial(p, columns=COLUMNS)], from_execute=True)[0]
         env = environment_for(tr) if environment_for else None
         frame, _, _, _ = replay_windows(ship, tr, horizon_s, environment=env, every_s=every_s)
-        err2 = left2 = 0.0
-        for _, g in frame.groupby("trial", sort=False):
-            t = g["time_s"].to_numpy()
-            tt = t - t[0]
-            e = np.c_[(g["x_sim_m"] - g["x_m"]).to_numpy(), (g["y_sim_m"] - g["y_m"]).to_numpy()]
-            b = tt @ e / (tt @ tt)                           # least squares e = b t, per axis
-            err2 += float(np.sum(e * e))
-            left2 += float(np.sum((e - np.outer(tt, b)) ** 2))
-            m = (tr.time >= t[0]) & (tr.time <= t[-1])
-            frm = tr.channels["wind_from"][m]               # the true wind, from [rad]
-            towards = np.arctan2(-np.mean(np.sin(frm)), -np.mean(np.cos(frm)))
-            cols["downwind"].append(float(b[0] * np.cos(towards) + b[1] * np.sin(towards)))
-            cols["crosswind"].append(float(-b[0] * np.sin(towards) + b[1] * np.cos(towards)))
-            cols["wind"].append(float(np.mean(tr.channels["wind_speed"][m])))
-            du = (g["speed_sim_mps"] - g["speed_mps"]).to_numpy()
-            k = max(1, int(round(0.5 / tr.dt)))
-            cols["speed_start"].append(float(np.mean(du[:k])))
-            cols["speed_end"].append(float(np.mean(du[-k:])))
-            dpsi = (g["heading_sim_deg"] - g["heading_deg"]).to_numpy()
-            dpsi = (dpsi + 180.0) % 360.0 - 180.0
-            cols["heading_end"].append(float(dpsi[-1]))
-            cols["heading_rate"].append(float(tt @ dpsi / (tt @ tt)))
-            V, gam = tr.channels["wind_rel_speed"][m], tr.channels["wind_rel_angle"][m]
-            logged.append((np.mean(V * V * np.sin(gam)), np.mean(V * V * np.sin(2.0 * gam)),
-                           np.mean(g["r_degps"]), np.mean(g["rudder_deg"]), 1.0))
+        shapes = [_window_shape(g, tr) for _, g in frame.groupby("trial", sort=False)]
+        windows += shapes
         n = len(frame)
-        runs.append((p.name, float(np.sqrt(err2 / n)), float(np.sqrt(left2 / n))))
-    out = {"runs": runs, **{k: np.asarray(v) for k, v in cols.items()}}
+        runs.append((p.name, float(np.sqrt(sum(w["err2"] for w in shapes) / n)),
+                     float(np.sqrt(sum(w["left2"] for w in shapes) / n))))
+    out = {"runs": runs}
+    for k in ("downwind", "crosswind", "speed_start", "speed_end", "wind", "heading_end",
+              "heading_rate"):
+        out[k] = np.array([w[k] for w in windows])
     out["corr_downwind_wind"] = float(np.corrcoef(out["downwind"], out["wind"])[0, 1])
-    A, y = np.asarray(logged), out["heading_rate"]
+    A, y = np.array([w["logged"] for w in windows]), out["heading_rate"]
     fit, *_ = np.linalg.lstsq(A, y, rcond=None)
     out["heading_rate_explained"] = float(1.0 - np.var(y - A @ fit) / np.var(y))
     return out
+
+
+def _window_shape(g, tr):
+    """One window of :func:`horizon_drift`: ``g`` its replay frame, ``tr`` its trial."""
+    t = g["time_s"].to_numpy()
+    tt = t - t[0]
+    e = np.c_[(g["x_sim_m"] - g["x_m"]).to_numpy(), (g["y_sim_m"] - g["y_m"]).to_numpy()]
+    b = tt @ e / (tt @ tt)                                   # least squares e = b t, per axis
+    m = (tr.time >= t[0]) & (tr.time <= t[-1])
+    frm = tr.channels["wind_from"][m]                        # the true wind, from [rad]
+    towards = np.arctan2(-np.mean(np.sin(frm)), -np.mean(np.cos(frm)))
+    du = (g["speed_sim_mps"] - g["speed_mps"]).to_numpy()
+    k = max(1, int(round(0.5 / tr.dt)))
+    dpsi = (g["heading_sim_deg"] - g["heading_deg"]).to_numpy()
+    dpsi = (dpsi + 180.0) % 360.0 - 180.0
+    V, gam = tr.channels["wind_rel_speed"][m], tr.channels["wind_rel_angle"][m]
+    return {"err2": float(np.sum(e * e)), "left2": float(np.sum((e - np.outer(tt, b)) ** 2)),
+            "downwind": float(b[0] * np.cos(towards) + b[1] * np.sin(towards)),
+            "crosswind": float(-b[0] * np.sin(towards) + b[1] * np.cos(towards)),
+            "wind": float(np.mean(tr.channels["wind_speed"][m])),
+            "speed_start": float(np.mean(du[:k])), "speed_end": float(np.mean(du[-k:])),
+            "heading_end": float(dpsi[-1]), "heading_rate": float(tt @ dpsi / (tt @ tt)),
+            # what the log knows that could explain the heading error's growth
+            "logged": (np.mean(V * V * np.sin(gam)), np.mean(V * V * np.sin(2.0 * gam)),
+                       np.mean(g["r_degps"]), np.mean(g["rudder_deg"]), 1.0)}
 
 
 #: held-out runs the model-form floor is measured on (a 20-deg turn to each side, a zigzag)
