@@ -16,9 +16,10 @@ Run:  python studies/frt_ds_esso.py [--out DIR]
    across +0.11 -- leaves 0.33 m; the model's speed starts 0.2 cm/s off and ends 2.1
    cm/s off; the heading ends 7.7 deg off, and the logged wind, yaw rate and rudder
    explain 6 % of the rate its error grows at), what the model form reaches on a few
-   held-out runs fitted to each alone (:func:`model_form_floor`), the straight approaches against each model's settled
-   speed (:func:`approach_settling`), and the drift of every turning run's circles,
-   recorded and simulated without and with the logged wind (:func:`circle_drift_table`).
+   held-out runs fitted to each alone (:func:`model_form_floor`), the straight
+   approaches against each model's settled speed (:func:`approach_settling`), and the
+   drift of every turning run's circles, recorded and simulated without and with the
+   logged wind (:func:`circle_drift_table`).
 4. The command that scales the identified model to full scale and predicts the 1979
    trial's 35-deg port turn from 7.7 kn (``studies/esso_osaka_full_scale.py
    --identified``).
