@@ -15,7 +15,10 @@ Run:  python studies/frt_ds_esso.py [--out DIR]
    b t, |b| 2.1 cm/s in a direction unrelated to the logged wind -- downwind -0.34 cm/s,
    across +0.11 -- leaves 0.33 m; the model's speed starts 0.2 cm/s off and ends 2.1
    cm/s off; the heading ends 7.7 deg off, and the logged wind, yaw rate and rudder
-   explain 6 % of the rate its error grows at), what the model form reaches on a few
+   explain 6 % of the rate its error grows at); the same for the open loop, one window
+   per run (2.55 -> 0.90 m: a uniform current of |b| 2.2 cm/s, a different one in each
+   run; on the 14-Oct turns the log drifts further downwind than the model in 6 of 7,
+   by up to 2.3 cm/s, about 0.6 % of the wind), what the model form reaches on a few
    held-out runs fitted to each alone (:func:`model_form_floor`), the straight
    approaches against each model's settled speed (:func:`approach_settling`), and the
    drift of every turning run's circles, recorded and simulated without and with the
@@ -155,7 +158,8 @@ def horizon_table(ship, paths, environment_for=None, horizon_s=60.0, every_s=30.
 def horizon_drift(ship, paths, environment_for=None, horizon_s=60.0, every_s=30.0):
     """What the horizon's position error is made of: a drift, or more.
 
-    Per window of :func:`horizon_table`: the position error (simulated - logged) fitted
+    Per window of :func:`horizon_table` (``horizon_s=None``: one window, the whole log
+    from its execute, the open loop): the position error (simulated - logged) fitted
     as ``b t`` from the window's start, ``b`` a velocity in the pond frame (the track
     drifting off as a whole: a current, a wind push, a speed error the model takes on
     and keeps), and the model's speed error (simulated - logged) over the window's first
@@ -177,7 +181,9 @@ def horizon_drift(ship, paths, environment_for=None, horizon_s=60.0, every_s=30.
     for p in paths:
         tr = prepare_trials([read_trial(p, columns=COLUMNS)], from_execute=True)[0]
         env = environment_for(tr) if environment_for else None
-        frame, _, _, _ = replay_windows(ship, tr, horizon_s, environment=env, every_s=every_s)
+        length = tr.time[-1] - tr.time[0] + tr.dt if horizon_s is None else horizon_s
+        frame, _, _, _ = replay_windows(ship, tr, length, environment=env,
+                                        every_s=None if horizon_s is None else every_s)
         shapes = [_window_shape(g, tr) for _, g in frame.groupby("trial", sort=False)]
         windows += shapes
         n = len(frame)
@@ -458,6 +464,21 @@ def main(argv=None):
           f"{med(np.abs(shape['heading_rate'])):.3f} deg/s, of which the logged wind, yaw rate "
           f"and rudder explain {100 * shape['heading_rate_explained']:.0f} % "
           f"({len(shape['wind'])} windows)")
+
+    # and the open loop's: one drift per run
+    whole = horizon_drift(windy, held, logged_wind, horizon_s=None)
+    print_table("Open loop from the execute (one window, started from the state estimated over "
+                "its first samples) of the model identified with the logged wind: position RMSD, "
+                "what is left when its error is taken as one drift b t, and b downwind and across",
+                [(name, total, left, 100 * dw, 100 * cw, wind) for (name, total, left), dw, cw, wind
+                 in zip(whole["runs"], whole["downwind"], whole["crosswind"], whole["wind"])],
+                ("run", "open loop [m]", "left after b t [m]", "b downwind [cm/s]",
+                 "b across [cm/s]", "true wind [m/s]"))
+    print(f"\nmedians: {med([r[1] for r in whole['runs']]):.2f} m -> "
+          f"{med([r[2] for r in whole['runs']]):.2f} m; |b| "
+          f"{100 * med(np.hypot(whole['downwind'], whole['crosswind'])):.2f} cm/s, downwind "
+          f"{100 * med(whole['downwind']):+.2f} cm/s ({int(np.sum(whole['downwind'] < 0))} of "
+          f"{len(held)} runs drift further downwind than the model)")
 
     if not args.no_floor:
         floor = model_form_floor([DATA / p for p in FLOOR_RUNS], args.params, args.segment)

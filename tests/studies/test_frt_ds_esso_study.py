@@ -131,3 +131,24 @@ def test_the_horizon_error_is_mostly_a_drift_that_does_not_follow_the_wind(study
     assert abs(shape["corr_downwind_wind"]) < 0.4
     assert 4.0 < np.median(np.abs(shape["heading_end"])) < 15.0
     assert shape["heading_rate_explained"] < 0.25
+
+
+@pytest.mark.slow
+def test_the_open_loop_error_is_mostly_one_drift_per_run(study):
+    """Open loop from the execute, same fixture model and wind: one drift b t per run
+    leaves 0.82 m of the median 2.58 m (a uniform current of |b| 1.9 cm/s, a different one
+    in each run, would explain the rest); on the 14-Oct turns the log drifts further
+    downwind than the model in 6 of 7 (-0.4 to -2.0 cm/s, about 0.6 % of the wind), on
+    the zigzags of 31 Jul the sign is mixed."""
+    from shipman.io.ship import load_ship
+    ship = load_ship(ROOT / "tests" / "studies" / "data" / "esso_osaka_identified.yaml")
+    env = study.replay_environment(ship, {"effects": [{"name": "wind",
+                                                       "parameters": {"scale": 1.0}}]})
+    held = study.held_out()
+    whole = study.horizon_drift(ship, held, env, horizon_s=None)
+    assert len(whole["downwind"]) == len(held)                     # one window per run
+    total, left = (np.array([r[i] for r in whole["runs"]]) for i in (1, 2))
+    assert np.median(left) < 0.4 * np.median(total)
+    october = np.array(["14-Oct" in p.name for p in held])
+    assert np.sum(whole["downwind"][october] < 0) >= october.sum() - 1
+    assert np.any(whole["downwind"][~october] > 0) and np.any(whole["downwind"][~october] < 0)
