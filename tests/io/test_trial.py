@@ -209,6 +209,8 @@ BAD_MAPS = {
                     ["trial.environment.current.speed_mps: must be >= 0",
                      "trial.environment.current.set_deg: must be <= 360"]),
     "bad delimiter": ({"delimiter": ";;"}, ["delimiter:"]),
+    "unknown encoding": ({"encoding": "klingon-8"}, ["encoding: unknown codec 'klingon-8'"]),
+    "encoding with a NUL": ({"encoding": "utf\x008"}, ["encoding: unknown codec"]),
 }
 
 

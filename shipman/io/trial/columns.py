@@ -332,7 +332,7 @@ def _validate_options(data: Mapping, problems: list[str]) -> dict:
         try:
             codecs.lookup(str(enc))
             options["encoding"] = str(enc)
-        except LookupError:
+        except (LookupError, ValueError):        # ValueError: a name with a NUL in it
             problems.append(f"encoding: unknown codec {enc!r} (e.g. utf-8, latin-1, cp1252)")
     if "skip_rows" in data:
         s = data["skip_rows"]
