@@ -133,17 +133,18 @@ def execute_index(delta_rad):
     return k - int(np.argmax(d[k::-1] < 2.0))
 
 
-def pond_run_scaled(path=DATA / POND_RUN, scale=LAMBDA, speed_kn=SPEED_KN):
+def pond_run_scaled(path=DATA / POND_RUN, scale=LAMBDA, speed_kn=SPEED_KN, log=None):
     """Times to heading change of a logged pond turn, Froude-scaled and normalised.
 
     The log's times from the execute are multiplied by sqrt(scale) (Froude time)
     and by U_0,s / V (V = ``speed_kn``), U_0,s = u_0 sqrt(scale) the Froude-scaled
     approach speed of the run: at Froude numbers this low a turn's times scale
-    as 1/U_0.  Returns (model times [s], full-scale times [s], u_0 [m/s]).
+    as 1/U_0.  ``log``: the log at ``path`` already read (its rows without gaps), if
+    the caller has it.  Returns (model times [s], full-scale times [s], u_0 [m/s]).
     """
-    import pandas as pd
-
-    log = pd.read_csv(path).dropna()
+    if log is None:
+        import pandas as pd
+        log = pd.read_csv(path).dropna()
     t = log["t [s]"].to_numpy()
     k = execute_index(log["delta_rudder [rad]"].to_numpy())
     m = turning_measures(t[k:], log["x_position_mid [m]"].to_numpy()[k:],
@@ -213,7 +214,7 @@ def pond_turns(ship, data=DATA, min_rudder_deg=30.0, min_froude=0.035):
         held = float(np.round(np.degrees(np.median(over)))) if over.size else 0.0  # whole deg
         if abs(held) < min_rudder_deg:
             continue
-        tm, ts, u0 = pond_run_scaled(path)
+        tm, ts, u0 = pond_run_scaled(path, log=log)
         if u0 < min_froude * math.sqrt(G * ship.L):
             continue
         steady = turn(ship, speed_kn=u0 / KN, rudder_deg=held, duration_s=3.0 * np.nanmax(tm))
