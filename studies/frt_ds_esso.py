@@ -22,7 +22,11 @@ Run:  python studies/frt_ds_esso.py [--out DIR]
    held-out runs fitted to each alone (:func:`model_form_floor`), the straight
    approaches against each model's settled speed (:func:`approach_settling`), and the
    drift of every turning run's circles, recorded and simulated without and with the
-   logged wind (:func:`circle_drift_table`).
+   logged wind (:func:`circle_drift_table`).  And whether the drift could be known before
+   the manoeuvre (:func:`approach_current`): a current fitted to each held-out run's
+   straight approach takes up the model's error in accelerating from rest (on the 10 runs
+   with an approach of 30 s or more, approach RMSD median 1.19 -> 0.46 m, with currents of
+   1.7-20 cm/s, median 5.5) and makes the open loop from the execute worse (2.25 -> 7.40 m).
 4. The command that scales the identified model to full scale and predicts the 1979
    trial's 35-deg port turn from 7.7 kn (``studies/esso_osaka_full_scale.py
    --identified``).
@@ -223,6 +227,43 @@ def _window_shape(g, tr):
             # what the log knows that could explain the heading error's growth
             "logged": (np.mean(V * V * np.sin(gam)), np.mean(V * V * np.sin(2.0 * gam)),
                        np.mean(g["r_degps"]), np.mean(g["rudder_deg"]), 1.0)}
+
+
+def approach_current(ship, paths, environment_for=None, min_approach_s=30.0):
+    """Can the drift be known before the manoeuvre?  A uniform current fitted to each
+    log's straight approach (from its start to the execute, at least ``min_approach_s``
+    long; least squares on the replay's position distances), then the open loop from the
+    execute replayed with and without it.  Rows ``(run, approach [s], approach RMSD
+    without / with the current [m], current [m/s], towards [deg], open loop without /
+    with [m])``.  ``environment_for(tr)`` gives the effects already in the model (the
+    logged wind), or None."""
+    from scipy.optimize import least_squares
+    from shipman.analysis.recognise import from_execute, recognise
+    from shipman.environment import Environment
+    from shipman.environment.current import Current
+
+    def with_current(tr, c):
+        base = environment_for(tr) if environment_for else Environment.for_ship(ship, [])
+        cur = Current(speed_mps=float(np.hypot(*c)), set_deg=float(np.degrees(np.arctan2(c[1], c[0]))))
+        return Environment.for_ship(ship, [*base, cur])
+
+    rows = []
+    for p in paths:
+        tr = read_trial(p, columns=COLUMNS)
+        t_ex = recognise(tr)["t_execute_s"]
+        if t_ex - tr.time[0] < min_approach_s:
+            continue
+        approach, manoeuvre = tr.slice(None, t_ex), from_execute(tr)
+
+        def distances(c, log):
+            return replay(ship, log, environment=with_current(log, c)).errors()["position_m"]
+        fit = least_squares(distances, [0.0, 0.0], args=(approach,), x_scale=0.02, diff_step=1e-2)
+        c = fit.x
+        rms = [float(np.sqrt(np.mean(distances(v, log) ** 2))) for log in (approach, manoeuvre)
+               for v in ((0.0, 0.0), c)]
+        rows.append((p.name, float(t_ex - tr.time[0]), rms[0], rms[1], float(np.hypot(*c)),
+                     float(np.degrees(np.arctan2(c[1], c[0])) % 360.0), rms[2], rms[3]))
+    return rows
 
 
 #: held-out runs the model-form floor is measured on (a 20-deg turn to each side, a zigzag)
@@ -479,6 +520,18 @@ def main(argv=None):
           f"{100 * med(np.hypot(whole['downwind'], whole['crosswind'])):.2f} cm/s, downwind "
           f"{100 * med(whole['downwind']):+.2f} cm/s ({int(np.sum(whole['downwind'] < 0))} of "
           f"{len(held)} runs drift further downwind than the model)")
+
+    # could the drift be known from the run's own approach, before the execute?
+    ahead = approach_current(windy, held, logged_wind)
+    print_table("A uniform current fitted to each held-out run's straight approach (model "
+                "identified with the logged wind), and the open loop from the execute without "
+                "and with it",
+                [(r[0], r[1], r[2], r[3], 100 * r[4], r[5], r[6], r[7]) for r in ahead],
+                ("run", "approach [s]", "approach RMSD [m]", "with the current [m]",
+                 "current [cm/s]", "towards [deg]", "open loop [m]", "with the current [m]"))
+    print(f"\nmedians: approach {med([r[2] for r in ahead]):.2f} -> {med([r[3] for r in ahead]):.2f} m "
+          f"with a current of {100 * med([r[4] for r in ahead]):.1f} cm/s; open loop from the "
+          f"execute {med([r[6] for r in ahead]):.2f} -> {med([r[7] for r in ahead]):.2f} m")
 
     if not args.no_floor:
         floor = model_form_floor([DATA / p for p in FLOOR_RUNS], args.params, args.segment)

@@ -152,3 +152,22 @@ def test_the_open_loop_error_is_mostly_one_drift_per_run(study):
     october = np.array(["14-Oct" in p.name for p in held])
     assert np.sum(whole["downwind"][october] < 0) >= october.sum() - 1
     assert np.any(whole["downwind"][~october] > 0) and np.any(whole["downwind"][~october] < 0)
+
+
+@pytest.mark.slow
+def test_a_current_fitted_to_the_approach_does_not_predict_the_manoeuvre(study):
+    """The per-run drift cannot be known from the run's own approach: a current fitted to
+    each held-out approach (fixture model, logged wind) takes up the model's error in
+    accelerating from rest (approach RMSD median 1.92 -> 0.61 m) with currents far larger
+    than the drift of the manoeuvre, and the open loop from the execute gets worse
+    (median 2.41 -> 11.8 m)."""
+    from shipman.io.ship import load_ship
+    ship = load_ship(ROOT / "tests" / "studies" / "data" / "esso_osaka_identified.yaml")
+    env = study.replay_environment(ship, {"effects": [{"name": "wind",
+                                                       "parameters": {"scale": 1.0}}]})
+    rows = study.approach_current(ship, study.held_out(), env)
+    assert len(rows) >= 8 and all(r[1] >= 30.0 for r in rows)
+    without, fitted = (np.array([r[i] for r in rows]) for i in (2, 3))
+    assert np.all(fitted <= without + 1e-9) and np.median(fitted) < 0.5 * np.median(without)
+    assert np.median([r[4] for r in rows]) > 0.03               # > the manoeuvre's 2 cm/s drift
+    assert np.median([r[7] for r in rows]) > 2.0 * np.median([r[6] for r in rows])
