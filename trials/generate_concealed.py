@@ -85,6 +85,24 @@ CASES = {
         effect={"rudder_bias": {"offset_deg": 1.5}},
         noise={"gps": 1.0, "heading": 0.1, "rudder": 0.1, "rpm": 0.2, "speed": 0.03, "yaw_rate": 0.005},
         seed=25, params="Yv,Nr,Yr,Nv"),
+    # an MMG ship in shallow water: the factors barely move until the keel nears the
+    # bottom, so the fit must not start at deep water only (docs/diagnosis.md)
+    "shallow_water_turning": dict(
+        ship="s175.yaml", coefficients={"Nr": -0.0023},
+        manoeuvre=Manoeuvre("turning", rudder_deg=-20, speed_kn=10.0, heading_deg=250.0,
+                            duration_s=900, dt_s=1.0, depth_m=13.6),
+        effect={"shallow_water": {"depth_m": 13.6}},
+        noise={"gps": 1.0, "heading": 0.1, "rudder": 0.1, "rpm": 0.2, "speed": 0.03, "yaw_rate": 0.005},
+        seed=40, params="Yv,Nr,Yr,Nv"),
+    # a slow zigzag with a rudder indicator 2.5 deg off: the defaults' coefficients-only fit
+    # takes the rudder's lift slope to 0, where a rudder bias has no effect to score
+    "rudder_bias_zigzag_slow": dict(
+        ship="s175.yaml", coefficients={"Yv": -0.0120},
+        manoeuvre=Manoeuvre("zigzag", rudder_deg=10, zigzag_deg=10, speed_kn=8.0, heading_deg=137.0,
+                            duration_s=1200, dt_s=1.0),
+        effect={"rudder_bias": {"offset_deg": 2.5}},
+        noise={"gps": 1.0, "heading": 0.1, "rudder": 0.1, "rpm": 0.2, "speed": 0.03, "yaw_rate": 0.005},
+        seed=41, params="Yv,Nr,Yr,Nv"),
     "null": dict(
         ship="esso_190k.yaml", coefficients={"Yccd": 0.225, "Nccd": -0.105, "Nvr": -0.33},
         manoeuvre=Manoeuvre("turning", rudder_deg=25, rpm=65, heading_deg=135.0, duration_s=1200,

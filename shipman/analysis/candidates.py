@@ -179,6 +179,12 @@ def declared_waves(trial):
     return (((trial.meta.get("declared") or {}).get("environment") or {}).get("waves"))
 
 
+#: depth / draught ratios the shallow-water candidate's race may start from (the best of
+#: them at the model's or at the ship file's coefficients): from where the trials
+#: standard stops calling it deep (4) to an under-keel clearance of 12 %
+SHALLOW_PROBES = (4.0, 3.0, 2.5, 2.1, 1.8, 1.6, 1.45, 1.35, 1.27, 1.2, 1.12)
+
+
 #: keys of a waves declaration that the :class:`~shipman.environment.waves.Waves` effect
 #: takes per batch member; the others (period or wave length, spectrum, method) are fixed
 #: when it is built and bound, so members that differ in them need effects of their own
@@ -286,6 +292,12 @@ class Candidate:
     #: ``start(values, n_trials)`` its values from this one's and ``contrast(n_trials)``
     #: the matrix R with R @ values = 0 exactly when this one reduces to the simpler
     simpler: tuple | None = None
+    #: values of its parameters (one tuple each, ``names``' order) to try besides the
+    #: neutral point, for an effect whose pull there says little of where it ends (the
+    #: shallow-water factors barely move, or move the other way, until h/T is small):
+    #: the screening scores it by the chi-square a Gauss-Newton step of the coefficients
+    #: reaches from the best of them too, and the race also starts there
+    probes: tuple = ()
 
     def block(self) -> ParameterBlock:
         """Its parameters in a fit, neutral (absent) at zero."""
@@ -516,9 +528,14 @@ def catalogue(ship, trials, given=()) -> list[Candidate]:
                              + ((math.log(0.2), math.log(3.0)),), _unlogged_waves_apply(),
                              _report_unlogged_waves(L), plausible=_waves_plausible))
     if all((t.meta.get("declared") or {}).get("depth_m") is None for t in trials):
+        # the factors (shipman/physics/shallow_water.py) grow like 1/(h/T - 1)^2: near deep
+        # water they barely move (Ankudinov's K1 even lowers N_v first), and fitted
+        # coefficients take up the rest, so the race also starts from the best of a ladder
+        # of depths (h/T 4 to 1.12, closer where the factors change fast)
         out.append(Candidate("shallow_water", ("draught_over_depth",), (0.05,), ((0.0, 0.9),),
                              _depth_apply, _report_depth(T),
-                             plausible=limit("depth_over_draught", 1.05, 10.0, "depth / draught")))
+                             plausible=limit("depth_over_draught", 1.05, 10.0, "depth / draught"),
+                             probes=tuple((1.0 / r,) for r in SHALLOW_PROBES)))
     out += [
         Candidate("rudder_bias", ("offset_deg",), (0.5,), ((-10.0, 10.0),), _rudder_bias_apply,
                   _report_simple(("offset_deg",)),

@@ -252,15 +252,22 @@ class _Race:
     def k(self, c) -> int:
         return len(c.names) * (self.n_trials if c.per_trial else 1)
 
-    def run(self, model, k_model, cands, starts) -> dict:
+    def run(self, model, k_model, cands, starts, probed=None) -> dict:
         """Fit each candidate on top of ``model`` (a task; its columns are the current
         model's) from each start; returns the best task per candidate's name.
-        ``starts``: ``(x, evaluation, J)`` with the full Jacobian of the union at x."""
+        ``starts``: ``(x, evaluation, J)`` with the full Jacobian of the union at x;
+        ``probed``: by candidate name, one more start (its best probe, :func:`_screen`:
+        ``(x, chi-square drop)``)."""
         union = self.union
         tasks, owner, far = [], {}, {}
         for c in cands:
             cols = np.array(sorted(set(model.columns.tolist()) | set(union.effect_columns(c.name))),
                             int)
+            if c.name in (probed or {}):
+                # evaluated with its Jacobian in the race's first simulation
+                t = Task(probed[c.name][0], cols, label=c.name, max_iterations=SCREEN_ITERATIONS)
+                tasks.append(t)
+                owner[id(t)], far[id(t)] = c, True
             for j, (x, ev, J) in enumerate(starts):
                 full = ev.__class__(x=x, r=ev.r, J=J[:, cols], columns=cols, trials=ev.trials,
                                     states=ev.states)
@@ -385,9 +392,12 @@ def diagnose(problem: FitProblem, initial=None, loss="linear", max_iterations=50
         if not left:
             break
         with progress.stage("screening", f"round {round_no + 1}: {len(left)} candidates"):
-            scores, starts = _screen(union, model, left, round_no == 0 and coef.iterations > 0)
+            scores, starts, probed = _screen(union, model, left,
+                                             round_no == 0 and coef.iterations > 0)
         table = {c.name: {"name": c.name, "round": round_no + 1, "parameters": race.k(c),
                           "predicted_chi2_drop": scores.get(c.name, 0.0)} for c in left}
+        for name, (_, drop) in probed.items():
+            table[name]["probe_chi2_drop"] = drop
         if chosen:
             for row in table.values():
                 row["on_top_of"] = "+".join(o.name for o in chosen)
@@ -396,14 +406,19 @@ def diagnose(problem: FitProblem, initial=None, loss="linear", max_iterations=50
         # an effect added on top of others must be predicted clearly above the bar: residuals
         # correlated in time (input noise) make small chi-square gains look significant
         bar = MIN_DELTA_BIC * (1.0 if round_no == 0 else LATER_ROUND_FACTOR)
+        # a probe admits its candidate by what it reached, but does not raise the bar
+        # of the others (it is an actual chi-square, the score test a linear prediction)
+        gain = {c.name: max(scores.get(c.name, 0.0), probed.get(c.name, (None, 0.0))[1])
+                for c in left}
         screened = sorted(
-            [c for c in left if scores.get(c.name, 0) - race.k(c) * math.log(m) >= bar
-             and scores.get(c.name, 0) >= SCREEN_FRACTION * best_gain],
-            key=lambda c: -(scores[c.name] - race.k(c) * math.log(m)))[:MAX_FULL_FITS]
+            [c for c in left if gain[c.name] - race.k(c) * math.log(m) >= bar
+             and (scores.get(c.name, 0) >= SCREEN_FRACTION * best_gain
+                  or gain[c.name] > scores.get(c.name, 0))],
+            key=lambda c: -(gain[c.name] - race.k(c) * math.log(m)))[:MAX_FULL_FITS]
         if not screened:
             break
         with progress.stage("candidate fits", ", ".join(c.name for c in screened)):
-            best = race.run(model, k_model, screened, starts)
+            best = race.run(model, k_model, screened, starts, probed)
         step = _choose(union, race, model, k_model, screened, best, cands, table, m,
                        max_iterations, loss, progress, chosen)
         if step is None:
@@ -419,8 +434,12 @@ def diagnose(problem: FitProblem, initial=None, loss="linear", max_iterations=50
                                    max_iterations, loss, progress)
         model, k_model = _eliminate(union, race, model, k_model, chosen, steps, rows,
                                     max_iterations, loss, progress)
+        n_chosen = len(chosen)
         model, k_model = _model_error(p0, spare, union, race, model, k_model, chosen, steps,
                                       rows, m, max_iterations, loss, progress)
+        if len(chosen) < n_chosen:      # the rest re-fitted: test them again
+            model, k_model = _eliminate(union, race, model, k_model, chosen, steps, rows,
+                                        max_iterations, loss, progress)
     if not chosen:      # the coefficients alone are the answer: converge them
         with progress.stage("refinement", "coefficients only"):
             _finish_task(union, coef_task, max_iterations, loss, progress, pruned=True)
@@ -517,13 +536,18 @@ def _eliminate(union, race, model, k_model, chosen, steps, rows, max_iterations,
     parameters are no longer told from its absence (robust Wald test, as at its
     choice) is removed and the rest re-fitted, the weakest first.  Effects found one
     at a time can each look significant and yet, together, explain the same part of
-    the misfit (on real data a slowly changing current and the logged wind)."""
+    the misfit (on real data a slowly changing current and the logged wind).  First,
+    an effect whose estimate the joint fit has carried outside its plausible range or
+    to a bound is removed: it could not have been claimed there."""
+    trial_names = [td.name for td in union.data]
     while chosen:
+        why = {c.name: _implausible(union, c, model.x, trial_names) for c in chosen}
         tests = {c.name: _robust_wald(union, model, c) for c in chosen}
         walds = {n: w for n, (w, _) in tests.items()}
         need = {n: t for n, (_, t) in tests.items()}
-        weakest = min(chosen, key=lambda c: walds[c.name] / need[c.name])
-        if walds[weakest.name] >= need[weakest.name]:
+        weakest = next((c for c in chosen if why[c.name]), None) or \
+            min(chosen, key=lambda c: walds[c.name] / need[c.name])
+        if not why[weakest.name] and walds[weakest.name] >= need[weakest.name]:
             return model, k_model
         task = _refit_without(union, model, weakest, "elimination", max_iterations, loss,
                               progress)
@@ -531,6 +555,7 @@ def _eliminate(union, race, model, k_model, chosen, steps, rows, max_iterations,
         rows.append({"name": weakest.name, "round": "elimination", "wald": walds[weakest.name],
                      "wald_needed": need[weakest.name], "beside": "+".join(
                          c.name for c in chosen if c is not weakest),
+                     **({"implausible": why[weakest.name]} if why[weakest.name] else {}),
                      "removed": True, "fit": task.message, "iterations": task.iterations})
         del chosen[i], steps[i]
         model, k_model = task, k_model - race.k(weakest)
@@ -634,13 +659,39 @@ def _coefficients_first(problem, initial, coefficients_only, loss, max_iteration
 
 def _screen(union, model, left, with_file_start):
     """The score test at the current model's point, and the candidates' starts there
-    (and, in the first round, at the ship file's coefficients): one simulation."""
+    (and, in the first round, at the ship file's coefficients); and each candidate's
+    :attr:`~shipman.analysis.candidates.Candidate.probes` at each start (the ship file's
+    coefficients matter: fitted ones have taken up part of the effect and count it twice
+    with it), the best of which is one more start of the race: one simulation.  Returns
+    ``(scores, starts, probed)``, ``probed`` by candidate name ``(x, chi-square drop)``
+    of its best probe (the drop below the model's chi-square, which may be negative)."""
     eff_cols = [i for c in left for i in union.effect_columns(c.name)]
     starts_ev = [model.evaluation]
     if with_file_start:
         starts_ev.append(model.initial)
-    effect_evs = union.evaluate([Request(ev.x, columns=eff_cols) for ev in starts_ev])
+    probes = []                     # (candidate, x) at each start's coefficients
+    for c in left:
+        for ev in starts_ev:
+            for values in c.probes:
+                x = ev.x.copy()
+                x[union.effect_columns(c.name)] = values
+                probes.append((c, x))
+    evs = union.evaluate([Request(ev.x, columns=eff_cols) for ev in starts_ev]
+                         + [Request(x, columns=model.columns) for _, x in probes])
+    effect_evs, probe_evs = evs[:len(starts_ev)], evs[len(starts_ev):]
     scores, J = score_test(union, model.evaluation, left, effect_evs[0])
+    # an effect that cannot act at the fitted point (a rudder bias once the fit has taken
+    # the rudder's lift away) is scored at the ship file's coefficients instead
+    mute = [c for c in left if not np.any(effect_evs[0].J[:, [list(effect_evs[0].columns).index(i)
+                                                              for i in union.effect_columns(c.name)]])]
+    if mute and len(starts_ev) > 1 and starts_ev[1].J is not None:
+        scores.update(score_test(union, starts_ev[1], mute, effect_evs[1])[0])
+    probed, lowest = {}, {}
+    for (c, x), ev in zip(probes, probe_evs):
+        reach = _reachable_chi2(union, ev)
+        if reach < lowest.get(c.name, math.inf):
+            lowest[c.name], probed[c.name] = reach, x
+    probed = {n: (x, model.evaluation.chi2 - lowest[n]) for n, x in probed.items()}
     starts = [(model.x, model.evaluation, J)]
     for ev_s, ev_e in zip(starts_ev[1:], effect_evs[1:]):
         if ev_s.J is None:
@@ -649,7 +700,17 @@ def _screen(union, model, left, with_file_start):
         Js[:, ev_s.columns] = ev_s.J
         Js[:, ev_e.columns] = ev_e.J
         starts.append((ev_s.x, ev_s, Js))
-    return scores, starts
+    return scores, starts, probed
+
+
+def _reachable_chi2(union, ev) -> float:
+    """The chi-square a Gauss-Newton step of the columns ``ev`` has its Jacobian of
+    would reach from ``ev`` (inf where the simulation is not finite)."""
+    if not (np.all(np.isfinite(ev.r)) and np.all(np.isfinite(ev.J))):
+        return math.inf
+    Q, _ = np.linalg.qr(ev.J * union.scale[ev.columns][None, :])
+    rp = ev.r - Q @ (Q.T @ ev.r)
+    return float(rp @ rp)
 
 
 def _prior_penalty(union, task) -> float:
