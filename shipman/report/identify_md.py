@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from .summary_md import AT_BOUND, AT_BOUND_NOTE, at_bound_names, bound_value, fmt_at_bound, fmt_cell, \
+    identify_warnings, \
     fmt_number as _g, md_table
 
 
@@ -121,8 +122,9 @@ def identify_markdown(summary: dict, timing: dict | None = None) -> str:
         rows = [(n, fmt_at_bound(f["coefficients"][n]) if n in bound else _g(f["coefficients"][n]["identified"]))
                 + tuple(_g(p["coefficients"][n]) for p in summary["per_trial_fits"]) for n in names]
         parts += ["## Joint fit vs fits to each trial alone", "", md_table(header, rows), ""]
-    if f.get("warnings"):
-        parts += ["## Warnings", ""] + [f"- {w}" for w in f["warnings"]] + [""]
+    warns = identify_warnings(summary)
+    if warns:
+        parts += ["## Warnings", ""] + [f"- {w}" for w in warns] + [""]
     return "\n".join(parts)
 
 
@@ -162,7 +164,7 @@ def identify_terminal(summary: dict, timing: dict | None = None) -> str:
             lines.append(f"    {e['evidence']}")
         if d["verdict"] != "none" and d.get("unexplained"):
             lines.append(f"    Not a full explanation. {d['unexplained']}")
-    for wmsg in f.get("warnings", []):
+    for wmsg in identify_warnings(summary):
         lines.append(f"  warning: {wmsg}")
     return "\n".join(lines)
 

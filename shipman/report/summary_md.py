@@ -130,6 +130,14 @@ def at_bound_names(summary: dict) -> list[str]:
     return [n for n in coefs if n in names]
 
 
+def identify_warnings(summary: dict) -> list[str]:
+    """The warnings of an identify run: each trial log's (units that look wrong, gaps,
+    jumps), named by trial, first (they may explain the rest), then its fit's."""
+    logs = [f"{t.get('name')}: {w}" for t in summary.get("trials") or [] if isinstance(t, dict)
+            for w in t.get("warnings") or []]
+    return logs + list((summary.get("fit") or {}).get("warnings") or [])
+
+
 def bound_value(c: dict) -> float | None:
     """The bound an at-bound coefficient sits at.  Coefficients are bounded only by
     their sign (:func:`shipman.analysis.problem.physical_bounds`), so it is 0; a

@@ -5,6 +5,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -29,7 +30,7 @@ def test_export_then_replay_round_trip(exported, tmp_path):
     out = tmp_path / "rep"
     p = run_cli("simulate", TANKER, "--trial", exported, "--out", out, "--json")
     assert p.returncode == 0, p.stderr
-    s = json.loads(p.stdout.splitlines()[0])
+    s = json.loads(p.stdout)
     assert s["rmsd"]["position_m"] < 1e-6 and s["rmsd"]["heading_deg"] < 1e-6
     assert s["manoeuvre"]["kind"] == "zigzag"
     cols = (out / "fit.csv").read_text().splitlines()[0].split(",")
@@ -88,3 +89,21 @@ def test_malformed_log_exit_2_names_file_and_row(tmp_path, case):
 def test_missing_log(tmp_path):
     p = run_cli("simulate", TANKER, "--trial", tmp_path / "nope.csv")
     assert p.returncode == 2 and "nope.csv" in p.stderr
+
+
+def test_a_log_that_looks_wrong_is_warned_about_where_the_user_looks(exported, tmp_path):
+    """A heading logged in radians under heading_deg: the log's warning is on the
+    terminal and in summary.md, not only in summary.json, and comes before the fit's."""
+    import pandas as pd
+    df = pd.read_csv(exported)
+    df["heading_deg"] = np.radians(df["heading_deg"])
+    log = tmp_path / "radians.csv"
+    df.to_csv(log, index=False)
+    out = tmp_path / "id"
+    p = run_cli("identify", TANKER, log, "--params", "Nccd", "--no-diagnose", "--no-per-trial",
+                "--quiet", "--out", out)
+    assert p.returncode in (0, 1), p.stderr
+    warned = [ln for ln in p.stdout.splitlines() if ln.startswith("  warning:")]
+    assert warned and "radians" in warned[0] and warned[0].startswith("  warning: radians:")
+    md = (out / "summary.md").read_text()
+    assert "radians: heading_deg" in md.split("## Warnings")[1]

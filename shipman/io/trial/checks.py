@@ -5,7 +5,7 @@ one line each, naming the column and what to change in the column map:
 
 * time gaps: an interval longer than ``GAP_FACTOR`` (3) x the median;
 * both ``rps`` and ``rpm`` given and disagreeing by more than 2 %;
-* units: a rudder angle within ±0.7 "deg" or a heading within ±π "deg" while
+* units: a rudder angle within ±0.7 "deg" or a heading within ±2π "deg" while
   varying (radians?), a heading beyond 2π "rad" (degrees?), a propeller speed
   beyond 100 rev/s or an rpm column below 5 rpm, speeds beyond 30 m/s;
 * position jumps: an implied speed between consecutive *new* fixes above
@@ -15,7 +15,8 @@ one line each, naming the column and what to change in the column map:
   median, ``HEADING_JUMP_FLOOR_DEGPS`` (10 deg/s));
 * consistency between channels over ~5-s windows: the yaw rate against the
   heading rate (sign, unit), the track direction against the heading (frame or
-  heading offset), ``sog``/``u`` against the track speed (knots?).
+  heading offset), ``sog``/``u`` against the track speed (knots?; beyond a factor
+  ``SPEED_RATIO_LIMIT`` (3) either way: positions in km or ft?).
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ JUMP_FACTOR = 5.0
 JUMP_FLOOR_MPS = 1.0
 HEADING_JUMP_FACTOR = 10.0
 HEADING_JUMP_FLOOR_DEGPS = 10.0
+SPEED_RATIO_LIMIT = 3.0
 
 
 def plausibility(t, x, y, psi, conv: dict, values: dict, used: dict, channels: dict,
@@ -104,8 +106,8 @@ def unit_warnings(used: dict, values: dict, conv: dict) -> list[str]:
                        f"looks like radians; set unit: rad in the column map")
     h = conv["heading_deg"]
     if used["heading_deg"]["unit"] == "deg":
-        if np.nanmax(np.abs(h)) <= math.pi + 1e-6 and np.nanstd(h) > 0:
-            out.append(f"{label('heading_deg')} stays within ±3.1416 while varying: it looks like "
+        if np.nanmax(np.abs(h)) <= 2 * math.pi + 1e-6 and np.nanstd(h) > 0:
+            out.append(f"{label('heading_deg')} stays within ±6.2832 while varying: it looks like "
                        f"radians; set unit: rad in the column map")
     elif np.nanmax(np.abs(values["heading_deg"])) > 2 * math.pi + 0.1:
         out.append(f"{label('heading_deg')} reaches {np.nanmax(np.abs(values['heading_deg'])):.4g}"
@@ -211,4 +213,8 @@ def consistency_warnings(t, x, y, psi, channels, used) -> list[str]:
                 elif 0.45 < ratio < 0.57 and used[canon]["unit"] == "kn":
                     out.append(f"{canon} (column {col!r}) is {ratio:.2f} x the track speed: it "
                                f"looks like m/s, not knots; set unit: m/s")
+                elif not 1.0 / SPEED_RATIO_LIMIT < ratio < SPEED_RATIO_LIMIT:
+                    out.append(f"{canon} (column {col!r}) is {ratio:.3g} x the track speed: "
+                               f"the positions or this speed are in another unit (positions in "
+                               f"km or ft?); set the unit in the column map")
     return out

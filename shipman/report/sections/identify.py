@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from .. import figures as F
 from ..load import Run, fit_frames, window_logs
-from ..summary_md import AT_BOUND_NOTE, at_bound_names, fmt_at_bound, md_table
+from ..summary_md import AT_BOUND_NOTE, at_bound_names, fmt_at_bound, identify_warnings, md_table
 from .common import Section, f, fit_figures, g, run_header
 from .diagnosis import diagnosis_block, mismatch_spans
 from .sensitivity import sensitivity_block
@@ -122,9 +122,7 @@ def identify_section(run: Run, index: int) -> Section:
                        "which": "measured track, heading and speed against the model before and after "
                                 "the fit"})
     _figures_after(sec, run, pre, fit)
-    warns = list(fit.get("warnings") or [])
-    warns += [f"{t.get('name')}: {w}" for t in s.get("trials") or [] if isinstance(t, dict)
-              for w in t.get("warnings") or []]
+    warns = identify_warnings(s)
     if warns:
         sec.add("### Warnings", "", *[f"- {w}" for w in warns], "")
     return sec
