@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pandas as pd
 
 from . import __version__
@@ -200,6 +201,28 @@ def _given_environment(ship, environment, trials):
     return env
 
 
+#: a log's propeller speed this many times the ship's nominal one, or less than its
+#: inverse, is named when a fit cannot start (rpm logged as rps, or the reverse)
+PROPELLER_SPEED_FACTOR = 5.0
+
+
+def propeller_hint(ship, trials) -> str:
+    """``"; <trial> logs ..."`` for each trial whose median propeller speed is more than
+    :data:`PROPELLER_SPEED_FACTOR` times off the ship file's ``nominal_rpm`` either way,
+    else ``""``: the likely cause when no fit can start."""
+    nominal = float(ship.particulars.get("nominal_rpm") or 0.0)
+    if nominal <= 0:
+        return ""
+    out = []
+    for tr in trials:
+        rpm = 60.0 * float(np.nanmedian(np.abs(tr.n)))
+        if rpm > 0 and not 1.0 / PROPELLER_SPEED_FACTOR < rpm / nominal < PROPELLER_SPEED_FACTOR:
+            out.append(f"; {tr.name} logs a propeller speed of {rpm:.4g} rpm ({rpm / 60:.4g} rev/s), "
+                       f"{rpm / nominal:.3g} x the ship file's nominal {nominal:g} rpm: check the "
+                       f"propeller column's unit (rpm logged as rps, or the reverse)")
+    return "".join(out)
+
+
 def drop_diverging(ship, trials, names, objective="weighted", sigma=None, fit_initial_state=True,
                    environment=None):
     """Leave out trials whose replay diverges at the starting coefficients (reported)."""
@@ -219,7 +242,8 @@ def drop_diverging(ship, trials, names, objective="weighted", sigma=None, fit_in
             keep.append(tr)
     if not keep:
         raise SimulationError("every trial's replay diverged at the starting coefficients: "
-                              + "; ".join(f"{d['trial']}: {d['reason']}" for d in dropped))
+                              + "; ".join(f"{d['trial']}: {d['reason']}" for d in dropped)
+                              + propeller_hint(ship, trials))
     if dropped:
         return keep, dropped, None, None
     return keep, dropped, prob, ev
@@ -253,7 +277,7 @@ def identify_to_run(ship_path, trial_paths, params="auto", method="batch-lm", ob
         names = sens.auto
         if not names:
             raise InputError("--params auto: no coefficient passed the sensitivity threshold; "
-                             "name them with --params")
+                             "name them with --params" + propeller_hint(ship, trials))
         progress.say(f"sensitivity: --params auto chose {len(names)} of {len(candidates)} "
                      f"coefficients (threshold {threshold:g}, collinearity index <= "
                      f"{COLLINEARITY_LIMIT:g}): {','.join(names)}")

@@ -155,7 +155,7 @@ def test_cli_sensitivity_and_identify(tmp_path):
                         "--max-iterations", "5", "--out", str(tmp_path / "i")],
                        capture_output=True, text=True, timeout=600)
     assert p.returncode in (0, 1), p.stderr
-    s = json.loads(p.stdout.splitlines()[0])
+    s = json.loads(p.stdout)
     assert s == json.loads((tmp_path / "i" / "summary.json").read_text())
     assert set(s["rmsd"]) == {"initial", "coefficients_only", "final"}
     assert "iteration" in p.stderr                           # progress on the terminal
@@ -247,3 +247,18 @@ def test_segmented_logs_are_not_offered_a_tidal_current():
     assert "tidal_current" not in names and "current" in names
     # what the model is given is not searched for: a wind given, no wind candidate
     assert "wind" not in [c.name for c in catalogue(ship, [tr], given=["wind"])]
+
+
+def test_a_propeller_speed_far_from_the_ships_is_named_when_no_fit_can_start():
+    """rpm logged in an rps column (60 x) is named with the trial; a speed within a
+    factor 5 of the ship file's nominal is not."""
+    from types import SimpleNamespace
+    from shipman.identification import propeller_hint
+    from shipman.io.ship import load_ship
+    ship = load_ship(ROOT / "ships" / "kvlcc2.yaml")
+    nominal = ship.particulars["nominal_rpm"] / 60.0
+    wrong = SimpleNamespace(name="as_rps", n=np.full(50, 60.0 * nominal))
+    right = SimpleNamespace(name="fine", n=np.full(50, 0.8 * nominal))
+    hint = propeller_hint(ship, [wrong, right])
+    assert "as_rps logs a propeller speed" in hint and "60 x" in hint and "fine" not in hint
+    assert propeller_hint(ship, [right]) == ""
