@@ -13,6 +13,7 @@ work area, for resuming (:mod:`shipman.study.runner`).
 
 from __future__ import annotations
 
+import json
 import os
 import sys
 import traceback
@@ -62,6 +63,18 @@ def fail(err: Exception) -> None:
     code = getattr(err, "exit_code", EXIT_BAD_INPUT)
     typer.echo(f"shipman: error: {err}", err=True)
     raise typer.Exit(code)
+
+
+def print_result(summary: dict, table, path, as_json: bool) -> None:
+    """A command's result on stdout: ``--json``, the summary as one JSON document (and
+    the run directory on stderr, so that stdout parses as it is); else the ``table``
+    (a callable giving the text) and, as the last line, the run directory."""
+    if as_json:
+        typer.echo(json.dumps(summary))
+        typer.echo(str(path), err=True)
+    else:
+        typer.echo(table())
+        typer.echo(str(path))
 
 
 from . import simulate as _simulate  # noqa: E402,F401  (registers the commands)

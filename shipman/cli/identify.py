@@ -12,7 +12,7 @@ import typer
 from ..errors import EXIT_CHECK_FAILED, ShipmanError
 from ..jobs import identify as job
 from ..jobs import COMMAND_OPTIONS
-from . import Command, app, fail
+from . import Command, app, fail, print_result
 from .options import (ColumnsOpt, JsonOpt, OutOpt, options_of, ship_argument, trials_argument,
                       with_options)
 from .study import require, run_from_cli, study_parameters, wants_study
@@ -68,7 +68,6 @@ def _run(ship, trials, options, columns, out, as_json, quiet):
     except ShipmanError as err:
         fail(err)
     timing = json.loads((path / "manifest.json").read_text()).get("timing")
-    typer.echo(json.dumps(summary) if as_json else identify_terminal(summary, timing))
-    typer.echo(str(path))
+    print_result(summary, lambda: identify_terminal(summary, timing), path, as_json)
     if summary["status"] != "ok":
         raise typer.Exit(EXIT_CHECK_FAILED)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 from typing import List, Optional
@@ -12,7 +11,7 @@ import typer
 from ..errors import ShipmanError
 from ..jobs import sensitivity as job
 from ..jobs import COMMAND_OPTIONS
-from . import Command, app, fail
+from . import Command, app, fail, print_result
 from .options import (ColumnsOpt, JsonOpt, OutOpt, options_of, ship_argument, trials_argument,
                       with_options)
 from .study import require, run_from_cli, study_parameters, wants_study
@@ -40,5 +39,4 @@ def sensitivity(
                                 columns=columns, out=out, argv=["shipman"] + sys.argv[1:])
     except ShipmanError as err:
         fail(err)
-    typer.echo(json.dumps(summary) if as_json else sensitivity_terminal(summary))
-    typer.echo(str(path))
+    print_result(summary, lambda: sensitivity_terminal(summary), path, as_json)

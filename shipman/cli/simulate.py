@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 from typing import Optional
@@ -12,7 +11,7 @@ import typer
 from ..errors import EXIT_CHECK_FAILED, InputError, ShipmanError
 from ..jobs import replay, simulate as job
 from ..jobs import COMMAND_OPTIONS
-from . import Command, app, fail
+from . import Command, app, fail, print_result
 from .options import JsonOpt, OutOpt, options_of, ship_argument, with_options
 from .study import require, run_from_cli, study_parameters, wants_study
 
@@ -52,10 +51,7 @@ def simulate(
         fail(err)
     for note in summary.get("notices") or []:
         typer.echo(f"shipman: note: {note}", err=True)
-    if as_json:
-        typer.echo(json.dumps(summary))
-    else:
-        typer.echo(replay_terminal(summary) if trial is not None else terminal_table(summary))
-    typer.echo(str(path))
+    print_result(summary, lambda: replay_terminal(summary) if trial is not None
+                 else terminal_table(summary), path, as_json)
     if summary["status"] != "ok":
         raise typer.Exit(EXIT_CHECK_FAILED)

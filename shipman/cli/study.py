@@ -11,7 +11,6 @@ one-ship study.
 from __future__ import annotations
 
 import inspect
-import json
 import sys
 from pathlib import Path
 from typing import Annotated, Optional
@@ -69,18 +68,14 @@ def _given(ctx, name: str) -> bool:
 
 def run_from_cli(ctx, command: str) -> None:
     """Run the current command's study (reads the flags from the command's context)."""
-    from . import fail
+    from . import fail, print_result
     p = ctx.params
     try:
         summary, path, code = _run(command, ctx, p)
     except ShipmanError as err:
         fail(err)
-    if p.get("as_json"):
-        typer.echo(json.dumps(summary))
-    else:
-        from ..study.runner import study_markdown
-        typer.echo(study_markdown(summary).rstrip("\n"))
-    typer.echo(str(path))
+    from ..study.runner import study_markdown
+    print_result(summary, lambda: study_markdown(summary).rstrip("\n"), path, p.get("as_json"))
     raise typer.Exit(code)
 
 

@@ -55,9 +55,9 @@ def test_json_output_equals_summary_file(tmp_path):
     p = run_cli("simulate", TANKER, "-m", "zigzag", "--rudder", "20", "--zigzag", "20", "--rpm", "80",
                 "--out", out, "--json")
     assert p.returncode == 0, p.stderr
-    lines = p.stdout.strip().splitlines()
-    assert lines[-1] == str(out)
-    assert json.loads(lines[0]) == json.loads((out / "summary.json").read_text())
+    # stdout is one JSON document (the run directory goes to stderr)
+    assert json.loads(p.stdout) == json.loads((out / "summary.json").read_text())
+    assert p.stderr.strip().splitlines()[-1] == str(out)
 
 
 def test_imo_verdicts_and_check_exit_code(tmp_path):

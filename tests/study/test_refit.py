@@ -104,9 +104,9 @@ def test_cli_refit_from_a_plain_identify_run(workspace):
                 "--no-diagnose", "--no-per-trial", "--since", workspace / "r1",
                 "--out", workspace / "r2", "--json", "--quiet")
     assert p.returncode == 1, p.stderr
-    s = json.loads(p.stdout.splitlines()[0])
+    s = json.loads(p.stdout)
     assert s["jobs"][0]["trials"] == [str(t / "fouled.csv")]
-    assert s["refit"]["alerts"] and p.stdout.strip().splitlines()[-1] == str(workspace / "r2")
+    assert s["refit"]["alerts"] and p.stderr.strip().splitlines()[-1] == str(workspace / "r2")
     # the re-fit study is itself a valid --since (no new trial: exit 0)
     p = run_cli("identify", TANKER, t / "turn0.csv", t / "fouled.csv", "--params", "Yuv,Nuv",
                 "--no-diagnose", "--no-per-trial", "--since", workspace / "r2",

@@ -227,9 +227,8 @@ def test_cli_study_json_equals_summary_and_exit_codes(workspace):
     p = run_cli("identify", "--config", f, "--workers", "1", "--out", out, "--json",
                 "--max-iterations", "20")
     assert p.returncode == 0, p.stderr
-    lines = p.stdout.strip().splitlines()
-    assert lines[-1] == str(out)
-    assert json.loads(lines[0]) == read_json(out / "summary.json")
+    assert p.stderr.strip().splitlines()[-1] == str(out)
+    assert json.loads(p.stdout) == read_json(out / "summary.json")
     job = read_json(out / "state.json")["job_specs"]
     assert all(j["options"]["max_iterations"] == 20 for j in job.values())   # flag overrides
     assert "[2/2]" in p.stderr
