@@ -265,7 +265,7 @@ def make_trial(case: str, spec: dict, ship, manoeuvre, seed: int):
 def make_multi(case: str, spec: dict, out: Path) -> None:
     """A case of :data:`MORE_CASES`: one CSV and sidecar per trial, one truth file."""
     doc = yaml.safe_load((ROOT / "ships" / spec["ship"]).read_text())
-    doc["coefficients"].update(spec["coefficients"])
+    doc.setdefault("coefficients", {}).update(spec["coefficients"])   # particulars-only files have none
     if spec.get("model"):
         doc["model"] = spec["model"]
     ship = ship_from_dict(doc, source=spec["ship"])

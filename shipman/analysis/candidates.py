@@ -180,9 +180,14 @@ def declared_waves(trial):
 
 
 #: depth / draught ratios the shallow-water candidate's race may start from (the best of
-#: them at the model's or at the ship file's coefficients): from where the trials
+#: them at the ship file's coefficients, in later rounds at the model's): from where the trials
 #: standard stops calling it deep (4) to an under-keel clearance of 12 %
 SHALLOW_PROBES = (4.0, 3.0, 2.5, 2.1, 1.8, 1.6, 1.45, 1.35, 1.27, 1.2, 1.12)
+
+
+#: unlogged wind speeds the wind candidate's race may start from, in design speeds
+#: (each from eight directions; chosen as :data:`SHALLOW_PROBES` are)
+WIND_PROBES = (1.5, 3.0)
 
 
 #: keys of a waves declaration that the :class:`~shipman.environment.waves.Waves` effect
@@ -501,10 +506,14 @@ def catalogue(ship, trials, given=()) -> list[Candidate]:
                              plausible=limit("scale", 0.3, 3.0, "windage scale")))
     elif not any(("wind_speed" in t.channels) or ("wind_rel_speed" in t.channels)
                  for t in trials):
-        # nobody logged the wind: a constant true wind through the ship's windage
+        # nobody logged the wind: a constant true wind through the ship's windage.  Its loads
+        # go as the apparent wind squared, so in still air they barely move: the race also
+        # starts from the best of winds of 1.5 and 3 design speeds from eight directions
         out.append(Candidate("wind", ("wx_mps", "wy_mps"), (2.0, 2.0), ((-60.0, 60.0),) * 2,
                              _unlogged_wind_apply, _report_unlogged_wind,
-                             plausible=limit("speed_mps", 0.0, 40.0, "true wind speed [m/s]")))
+                             plausible=limit("speed_mps", 0.0, 40.0, "true wind speed [m/s]"),
+                             probes=tuple((k * U * math.cos(a), k * U * math.sin(a))
+                                          for k in WIND_PROBES for a in np.radians(np.arange(0, 360, 45)))))
     declared = [declared_waves(t) for t in trials]
     if all(d is not None for d in declared):
         # every sidecar declares the waves: the drift model's loads for them, scaled.  The

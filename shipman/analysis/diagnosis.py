@@ -660,24 +660,25 @@ def _coefficients_first(problem, initial, coefficients_only, loss, max_iteration
 def _screen(union, model, left, with_file_start):
     """The score test at the current model's point, and the candidates' starts there
     (and, in the first round, at the ship file's coefficients); and each candidate's
-    :attr:`~shipman.analysis.candidates.Candidate.probes` at each start (the ship file's
-    coefficients matter: fitted ones have taken up part of the effect and count it twice
-    with it), the best of which is one more start of the race: one simulation.  Returns
+    :attr:`~shipman.analysis.candidates.Candidate.probes` at the ship file's coefficients
+    when they are a start (fitted ones have taken up part of the effect and count it
+    twice with it), else at the model's, the best of which is one more start of the race:
+    one simulation.  Returns
     ``(scores, starts, probed)``, ``probed`` by candidate name ``(x, chi-square drop)``
     of its best probe (the drop below the model's chi-square, which may be negative)."""
     eff_cols = [i for c in left for i in union.effect_columns(c.name)]
     starts_ev = [model.evaluation]
     if with_file_start:
         starts_ev.append(model.initial)
-    probes = []                     # (candidate, x) at each start's coefficients
+    at = starts_ev[-1] if starts_ev[-1].J is not None else model.evaluation
+    probes = []                     # (candidate, x) at the file's coefficients, else the model's
     for c in left:
-        for ev in starts_ev:
-            for values in c.probes:
-                x = ev.x.copy()
-                x[union.effect_columns(c.name)] = values
-                probes.append((c, x))
+        for values in c.probes:
+            x = at.x.copy()
+            x[union.effect_columns(c.name)] = values
+            probes.append((c, x))
     evs = union.evaluate([Request(ev.x, columns=eff_cols) for ev in starts_ev]
-                         + [Request(x, columns=model.columns) for _, x in probes])
+                         + [Request(x) for _, x in probes])
     effect_evs, probe_evs = evs[:len(starts_ev)], evs[len(starts_ev):]
     scores, J = score_test(union, model.evaluation, left, effect_evs[0])
     # an effect that cannot act at the fitted point (a rudder bias once the fit has taken
@@ -687,8 +688,9 @@ def _screen(union, model, left, with_file_start):
     if mute and len(starts_ev) > 1 and starts_ev[1].J is not None:
         scores.update(score_test(union, starts_ev[1], mute, effect_evs[1])[0])
     probed, lowest = {}, {}
+    Q = np.linalg.qr(at.J * union.scale[at.columns][None, :])[0] if probes else None
     for (c, x), ev in zip(probes, probe_evs):
-        reach = _reachable_chi2(union, ev)
+        reach = _reachable_chi2(Q, ev.r)
         if reach < lowest.get(c.name, math.inf):
             lowest[c.name], probed[c.name] = reach, x
     probed = {n: (x, model.evaluation.chi2 - lowest[n]) for n, x in probed.items()}
@@ -703,13 +705,13 @@ def _screen(union, model, left, with_file_start):
     return scores, starts, probed
 
 
-def _reachable_chi2(union, ev) -> float:
-    """The chi-square a Gauss-Newton step of the columns ``ev`` has its Jacobian of
-    would reach from ``ev`` (inf where the simulation is not finite)."""
-    if not (np.all(np.isfinite(ev.r)) and np.all(np.isfinite(ev.J))):
+def _reachable_chi2(Q, r) -> float:
+    """The chi-square left of residuals ``r`` after a Gauss-Newton step in the span of
+    ``Q`` (orthonormal columns: the model's Jacobian at the point the probes start from,
+    taken as the same at each probe); inf where the simulation is not finite."""
+    if not np.all(np.isfinite(r)):
         return math.inf
-    Q, _ = np.linalg.qr(ev.J * union.scale[ev.columns][None, :])
-    rp = ev.r - Q @ (Q.T @ ev.r)
+    rp = r - Q @ (Q.T @ r)
     return float(rp @ rp)
 
 

@@ -1,0 +1,187 @@
+"""The diagnosis on cases it has never seen: a seeded draw of synthetic trials.
+
+Run:  python studies/diagnosis_sweep.py [--cases N] [--seed S] [--workers W]
+
+Each case draws a ship of ``ships/`` (four full-scale ships and the 7-m KVLCC2 model), a
+manoeuvre (zigzag 10/10 or 20/20, a 20- or 35-deg turn to either side), an approach
+speed, an initial heading, GNSS and compass noise, a change of one hull coefficient of
+the ship file (the truth is never the file the fit starts from), and one concealed effect
+or none: a current, a wind nobody logged, shallow water, a rudder indicator off zero.
+The model's magnitudes are Froude-scaled from full scale.  The trial is made by
+``trials/generate_concealed.py`` (``make_multi``) and identified as a user runs it:
+``--params auto``, diagnosis on, one case per fresh worker process.  Prints a Markdown
+table (verdict and estimate against the truth) and the share right per effect.
+
+A case is right when the verdict is the truth's and each estimated value is within
+:data:`TOLERANCE` or four of its standard errors.  Measured with ``--cases 40 --seed 0``
+(2 min 12 s on two cores): 37 of 40 right -- none 8 of 9 (a rudder bias claimed on the
+7-m model where an unfitted coefficient was changed), current 10 of 10, wind 9 of 10
+(waves named for a 1.75 m/s wind on the 7-m model that the coefficients nearly
+absorb), shallow water 3 of 4 (h/T 1.58 for 1.51, eleven standard errors off, with the
+changed Y_v not fitted), rudder bias 7 of 7.  Before the probes of the screening
+(docs/diagnosis.md: a ladder of depths, winds from eight directions), 29 of 40: wind 4
+of 10, shallow water 0 of 4 (a position offset or a current claimed instead, once making
+the RMSD worse).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import tempfile
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "trials"))
+
+#: ship file -> (Froude scale factor from full scale, a hull coefficient to change, full-
+#: scale approach speeds [kn])
+SHIPS = {
+    "kvlcc2.yaml": (1.0, "Nr", (6.0, 15.5)),
+    "esso_190k.yaml": (1.0, "Nccd", (6.0, 15.0)),
+    "s175.yaml": (1.0, "Yv", (6.0, 16.0)),
+    "esso_osaka.yaml": (1.0, "Nr", (6.0, 10.0)),
+    "kvlcc2_l7.yaml": (320.0 / 7.0, "Nr", (8.0, 15.5)),
+}
+EFFECTS = ("none", "current", "wind", "shallow_water", "rudder_bias")
+#: how near the truth an estimate must be (or four of its standard errors): absolute at
+#: full scale, or relative with ``rel``
+TOLERANCE = {"current": {"speed_mps": 0.03, "set_deg": 5.0},
+             "wind": {"speed_mps": 1.0, "from_deg": 8.0},
+             "shallow_water": {"depth_m": ("rel", 0.05)},
+             "rudder_bias": {"offset_deg": 0.2}}
+
+
+def draw(i: int, seed: int = 0) -> dict:
+    """Case ``i`` of the draw: a spec for ``generate_concealed.make_multi``."""
+    from shipman.io.ship import load_ship
+    from shipman.manoeuvres import Manoeuvre
+    rng = np.random.default_rng([seed, i])
+    name = sorted(SHIPS)[int(rng.integers(len(SHIPS)))]
+    lam, coef, (v_lo, v_hi) = SHIPS[name]
+    ship = load_ship(ROOT / "ships" / name)
+    sq = math.sqrt(lam)
+    kind, rudder = [("zigzag", 10.0), ("zigzag", 20.0), ("turning", 20.0), ("turning", 35.0)][
+        int(rng.integers(4))]
+    rudder *= rng.choice((-1.0, 1.0))
+    effect_kind = EFFECTS[int(rng.integers(len(EFFECTS)))]
+    depth = None
+    effect = {}
+    if effect_kind == "current":
+        effect = {"current": {"speed_mps": float(rng.uniform(0.2, 0.8) / sq),
+                              "set_deg": float(rng.uniform(0.0, 360.0))}}
+    elif effect_kind == "wind":
+        effect = {"wind": {"speed_mps": float(rng.uniform(10.0, 20.0) / sq),
+                           "from_deg": float(rng.uniform(0.0, 360.0))}}
+    elif effect_kind == "shallow_water":
+        depth = float(rng.uniform(1.3, 2.0) * ship.particulars["T_m"])
+        effect = {"shallow_water": {"depth_m": depth}}
+    elif effect_kind == "rudder_bias":
+        # on a zigzag: a turn to one side cannot tell an indicator offset from the rudder's
+        # effectiveness (on 8 turns the defaults said none, which is all they can say)
+        kind, rudder = ("zigzag", float(rng.choice((-1.0, 1.0)) * rng.choice((10.0, 20.0))))
+        effect = {"rudder_bias": {"offset_deg": float(rng.choice((-1.0, 1.0)) * rng.uniform(1.5, 2.5))}}
+    duration = (1000.0 if kind == "zigzag" else 1200.0) / sq
+    m = Manoeuvre(kind, rudder_deg=float(rudder), speed_kn=float(rng.uniform(v_lo, v_hi) / sq),
+                  heading_deg=float(rng.uniform(0.0, 360.0)), duration_s=duration,
+                  dt_s=2.0 / sq, depth_m=depth)
+    gps = float(rng.uniform(0.5, 3.0))
+    noise = {"gps": gps / lam, "heading": float(rng.uniform(0.05, 0.5)), "rudder": 0.1,
+             "rpm": 0.2, "speed": 0.03 / sq, "yaw_rate": 0.005 * sq}
+    return dict(ship=name, coefficients={coef: float(ship.coefficients[coef] * rng.uniform(0.85, 1.15))},
+                trials={"trial": m}, effect=effect, log_wind=False, noise=noise,
+                seed=int(1000 * seed + i), params="auto", scale=lam)
+
+
+def load_ship_coefficient(ship: str, name: str) -> float:
+    """Coefficient ``name`` of ``ships/<ship>`` as the fit starts from it."""
+    from shipman.io.ship import load_ship
+    return float(load_ship(ROOT / "ships" / ship).coefficients[name])
+
+
+def run_case(args) -> dict:
+    """Make case ``i`` of the draw and identify it with the defaults; the row of the table."""
+    import generate_concealed as G
+    from shipman.identification import identify_to_run
+    i, seed = args
+    spec = draw(i, seed)
+    name = f"case{i:03d}"
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp)
+        (out / "truth").mkdir()
+        G.make_multi(name, spec, out)
+        summary, _ = identify_to_run(ROOT / "ships" / spec["ship"], [out / f"{name}.csv"],
+                                     params="auto", per_trial=False, out=out / "run")
+    d = summary["diagnosis"]
+    truth = next(iter(spec["effect"]), "none")
+    found = {e["name"]: e["parameters"] for e in d["effects"]}
+    std = {e["name"]: e.get("std") or {} for e in d["effects"]}
+    return {"case": name, "ship": spec["ship"], "manoeuvre": spec["trials"]["trial"],
+            "truth": truth, "truth_values": spec["effect"].get(truth, {}), "verdict": d["verdict"],
+            "estimate": found.get(truth, {}), "scale": spec["scale"],
+            "value_ok": _value_ok(truth, spec["effect"].get(truth, {}), found.get(truth),
+                                  std.get(truth, {}), spec["scale"]),
+            "rmsd": (summary["rmsd"]["coefficients_only"]["position_m"],
+                     summary["rmsd"]["final"]["position_m"])}
+
+
+def _value_ok(name, truth, estimate, std, lam) -> bool:
+    """Whether the estimate is within :data:`TOLERANCE` (speeds Froude-scaled) or four of
+    its standard errors of the truth."""
+    if name == "none":
+        return estimate is None
+    if estimate is None:
+        return False
+    for k, tol in TOLERANCE[name].items():
+        t, e = truth[k], estimate[k]
+        if isinstance(tol, tuple):
+            tol = tol[1] * abs(t)
+        elif k.endswith("_mps"):
+            tol /= math.sqrt(lam)
+        err = abs((e - t + 180.0) % 360.0 - 180.0) if k.endswith("_deg") and k != "offset_deg" \
+            else abs(e - t)
+        if err > max(tol, 4.0 * float(std.get(k) or 0.0)):
+            return False
+    return True
+
+
+def sweep(cases, seed: int = 0, workers: int = 2) -> list[dict]:
+    """The cases of the draw numbered ``cases``, each identified in a fresh worker process."""
+    with ProcessPoolExecutor(workers, max_tasks_per_child=1) as pool:
+        return list(pool.map(run_case, [(i, seed) for i in cases]))
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cases", type=int, default=40)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--workers", type=int, default=2)
+    args = ap.parse_args(argv)
+    rows = sweep(range(args.cases), args.seed, args.workers)
+    print("| case | ship | manoeuvre | kn | heading | truth | verdict | estimate | right | "
+          "position RMSD coef-only -> final [m] |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        m = r["manoeuvre"]
+        est = ", ".join(f"{k} {v:.3g}" for k, v in r["estimate"].items() if v is not None)
+        tru = ", ".join(f"{k} {v:.3g}" for k, v in r["truth_values"].items())
+        right = r["verdict"] == r["truth"] and r["value_ok"]
+        print(f"| {r['case']} | {r['ship']} | {m.kind} {m.rudder_deg:+.0f} | {m.speed_kn:.2f} | "
+              f"{m.heading_deg:.0f} | {r['truth']} {tru} | {r['verdict']} | {est} | "
+              f"{'yes' if right else 'NO'} | {r['rmsd'][0]:.3g} -> {r['rmsd'][1]:.3g} |")
+    print()
+    for e in EFFECTS:
+        sub = [r for r in rows if r["truth"] == e]
+        ok = sum(r["verdict"] == r["truth"] and r["value_ok"] for r in sub)
+        print(f"{e}: {ok} of {len(sub)} right")
+    total = sum(r["verdict"] == r["truth"] and r["value_ok"] for r in rows)
+    print(f"all: {total} of {len(rows)} right")
+
+
+if __name__ == "__main__":
+    main()

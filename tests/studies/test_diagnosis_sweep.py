@@ -1,0 +1,37 @@
+"""The diagnosis on drawn cases (studies/diagnosis_sweep.py): the ones the screening's
+probes were added for."""
+
+import importlib.util
+import sys
+
+import pytest
+
+from _paths import ROOT
+
+
+@pytest.fixture(scope="module")
+def study():
+    # imported by name: the sweep's worker processes are spawned and import it again
+    sys.path.insert(0, str(ROOT / "studies"))
+    return importlib.import_module("diagnosis_sweep")
+
+
+def test_the_draw_is_seeded_and_varies_what_matters(study):
+    specs = [study.draw(i) for i in range(40)]
+    assert [s["trials"]["trial"] for s in specs[:3]] == [study.draw(i)["trials"]["trial"] for i in range(3)]
+    assert {s["ship"] for s in specs} == set(study.SHIPS)
+    assert {next(iter(s["effect"]), "none") for s in specs} == set(study.EFFECTS)
+    assert all(s["trials"]["trial"].kind == "zigzag" for s in specs if "rudder_bias" in s["effect"])
+    for s in specs:                      # the truth is never the file the fit starts from
+        (name, value), = s["coefficients"].items()
+        assert value != pytest.approx(study.load_ship_coefficient(s["ship"], name), rel=1e-9)
+
+
+@pytest.mark.slow
+def test_winds_and_shallow_water_the_screening_once_missed_are_named(study):
+    """Cases of seed 0 that were named wrongly before the probes: unlogged winds on the
+    S-175 (zigzags 10/10 and 20/20) and on the 7-m KVLCC2, shallow water on the 7-m model's
+    zigzag and on the particulars-only Esso Osaka's turn."""
+    rows = study.sweep([2, 5, 7, 8, 33])
+    for r in rows:
+        assert r["verdict"] == r["truth"] and r["value_ok"], r
