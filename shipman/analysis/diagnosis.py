@@ -683,8 +683,9 @@ def _screen(union, model, left, with_file_start):
     scores, J = score_test(union, model.evaluation, left, effect_evs[0])
     # an effect that cannot act at the fitted point (a rudder bias once the fit has taken
     # the rudder's lift away) is scored at the ship file's coefficients instead
-    mute = [c for c in left if not np.any(effect_evs[0].J[:, [list(effect_evs[0].columns).index(i)
-                                                              for i in union.effect_columns(c.name)]])]
+    at_col = {i: k for k, i in enumerate(effect_evs[0].columns)}
+    mute = [c for c in left
+            if not np.any(effect_evs[0].J[:, [at_col[i] for i in union.effect_columns(c.name)]])]
     if mute and len(starts_ev) > 1 and starts_ev[1].J is not None:
         scores.update(score_test(union, starts_ev[1], mute, effect_evs[1])[0])
     probed, lowest = {}, {}
