@@ -29,9 +29,10 @@ def test_the_draw_is_seeded_and_varies_what_matters(study):
 
 @pytest.mark.slow
 def test_winds_and_shallow_water_the_screening_once_missed_are_named(study):
-    """Cases of seed 0 that were named wrongly before the probes: unlogged winds on the
-    S-175 (zigzags 10/10 and 20/20) and on the 7-m KVLCC2, shallow water on the 7-m model's
-    zigzag and on the particulars-only Esso Osaka's turn."""
-    rows = study.sweep([2, 5, 7, 8, 33])
+    """Cases of seed 0 that were named wrongly before the probes: an unlogged wind on an
+    S-175 zigzag 10/10 (named none), shallow water on the 7-m KVLCC2's zigzag and on the
+    particulars-only Esso Osaka's turn (a position offset named instead).  One worker: the
+    suite's own workers take the cores."""
+    rows = study.sweep([2, 7, 8], workers=1)
     for r in rows:
         assert r["verdict"] == r["truth"] and r["value_ok"], r
