@@ -508,7 +508,7 @@ def catalogue(ship, trials, given=()) -> list[Candidate]:
                  for t in trials):
         # nobody logged the wind: a constant true wind through the ship's windage.  Its loads
         # go as the apparent wind squared, so in still air they barely move: the race also
-        # starts from the best of winds of 1.5 and 3 design speeds from eight directions
+        # starts from the best of winds of WIND_PROBES design speeds from eight directions
         out.append(Candidate("wind", ("wx_mps", "wy_mps"), (2.0, 2.0), ((-60.0, 60.0),) * 2,
                              _unlogged_wind_apply, _report_unlogged_wind,
                              plausible=limit("speed_mps", 0.0, 40.0, "true wind speed [m/s]"),
@@ -540,7 +540,7 @@ def catalogue(ship, trials, given=()) -> list[Candidate]:
         # the factors (shipman/physics/shallow_water.py) grow like 1/(h/T - 1)^2: near deep
         # water they barely move (Ankudinov's K1 even lowers N_v first), and fitted
         # coefficients take up the rest, so the race also starts from the best of a ladder
-        # of depths (h/T 4 to 1.12, closer where the factors change fast)
+        # of depths (SHALLOW_PROBES, closer where the factors change fast)
         out.append(Candidate("shallow_water", ("draught_over_depth",), (0.05,), ((0.0, 0.9),),
                              _depth_apply, _report_depth(T),
                              plausible=limit("depth_over_draught", 1.05, 10.0, "depth / draught"),

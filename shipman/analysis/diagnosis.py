@@ -406,8 +406,9 @@ def diagnose(problem: FitProblem, initial=None, loss="linear", max_iterations=50
         # an effect added on top of others must be predicted clearly above the bar: residuals
         # correlated in time (input noise) make small chi-square gains look significant
         bar = MIN_DELTA_BIC * (1.0 if round_no == 0 else LATER_ROUND_FACTOR)
-        # a probe admits its candidate by what it reached, but does not raise the bar
-        # of the others (it is an actual chi-square, the score test a linear prediction)
+        # a probe admits its candidate by the drop predicted from it, but does not raise
+        # the bar of the others (predicted from a value chosen to be near the effect,
+        # where the score test predicts from its absence)
         gain = {c.name: max(scores.get(c.name, 0.0), probed.get(c.name, (None, 0.0))[1])
                 for c in left}
         screened = sorted(
