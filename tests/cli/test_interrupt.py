@@ -11,6 +11,8 @@ from pathlib import Path
 
 import pytest
 
+from _signals import INTERRUPTIBLE
+
 ROOT = Path(__file__).resolve().parents[2]
 TANKER = ROOT / "ships" / "esso_190k.yaml"
 LINE = "shipman: interrupted; nothing written"
@@ -31,7 +33,8 @@ def test_ctrl_c_prints_one_line_exits_130_and_writes_nothing(tmp_path):
     t0 = time.monotonic()
     proc = subprocess.Popen([sys.executable, "-m", "shipman", "simulate", str(TANKER),
                              "--duration", "3000", "--out", str(out)],
-                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            **INTERRUPTIBLE)
     try:
         # ~1.5 s in, and past the interpreter's start-up (slow on a loaded machine)
         while proc.poll() is None and time.monotonic() - t0 < 30 and not _command_started(proc.pid):

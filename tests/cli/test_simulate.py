@@ -10,6 +10,8 @@ from pathlib import Path
 import pytest
 import yaml
 
+from _signals import INTERRUPTIBLE
+
 ROOT = Path(__file__).resolve().parents[2]
 TANKER = ROOT / "ships" / "esso_190k.yaml"
 
@@ -175,7 +177,7 @@ def _slow_run(out):
     # a long direct spiral: several seconds of work
     return subprocess.Popen([sys.executable, "-m", "shipman", "simulate", str(TANKER), "-m", "spiral",
                              "--rudder", "20", "--hold", "20000", "--dt", "0.5", "--out", str(out)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, **INTERRUPTIBLE)
 
 
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
