@@ -244,8 +244,7 @@ def approach_current(ship, paths, environment_for=None, min_approach_s=30.0):
 
     def with_current(tr, c):
         base = environment_for(tr) if environment_for else Environment.for_ship(ship, [])
-        cur = Current(speed_mps=float(np.hypot(*c)), set_deg=float(np.degrees(np.arctan2(c[1], c[0]))))
-        return Environment.for_ship(ship, [*base, cur])
+        return Environment.for_ship(ship, [*base, Current.from_components(float(c[0]), float(c[1]))])
 
     rows = []
     for p in paths:
@@ -261,8 +260,9 @@ def approach_current(ship, paths, environment_for=None, min_approach_s=30.0):
         c = fit.x
         rms = [float(np.sqrt(np.mean(distances(v, log) ** 2))) for log in (approach, manoeuvre)
                for v in ((0.0, 0.0), c)]
-        rows.append((p.name, float(t_ex - tr.time[0]), rms[0], rms[1], float(np.hypot(*c)),
-                     float(np.degrees(np.arctan2(c[1], c[0])) % 360.0), rms[2], rms[3]))
+        found = Current.from_components(float(c[0]), float(c[1])).params
+        rows.append((p.name, float(t_ex - tr.time[0]), rms[0], rms[1], float(found["speed_mps"]),
+                     float(found["set_deg"]), rms[2], rms[3]))
     return rows
 
 

@@ -70,10 +70,7 @@ def _joined(env, effects):
 def _current_apply(vals, member_trial, tds, P, x0, env, logs):
     """vals[:, 0:2] = (north, east) current components [m/s]."""
     vx, vy = vals[:, 0], vals[:, 1]
-    speed = np.hypot(vx, vy)
-    sset = np.degrees(np.arctan2(vy, vx)) % 360.0
-    cur = Current(speed_mps=speed, set_deg=sset)
-    env = _joined(env, [cur])
+    env = _joined(env, [Current.from_components(vx, vy)])
     # logged u, v are over ground: the through-water initial velocity subtracts the current
     x0 = x0.copy()
     x0[:, IU], x0[:, IV] = water_velocity(x0[:, IU], x0[:, IV], x0[:, IPSI], vx, vy)

@@ -123,6 +123,11 @@ class Current(Effect):
     def __init__(self, speed_mps=0.0, set_deg=0.0):
         super().__init__(speed_mps=speed_mps, set_deg=set_deg)
 
+    @classmethod
+    def from_components(cls, vx, vy) -> "Current":
+        """From its north and east components [m/s] (arrays: one per member)."""
+        return cls(np.hypot(vx, vy), np.degrees(np.arctan2(vy, vx)) % 360.0)
+
     def velocity(self, t, B=None):
         vx, vy = current_components(self.params["speed_mps"], np.radians(self.params["set_deg"]))
         return _bcast(vx, B), _bcast(vy, B)
@@ -354,8 +359,9 @@ class LinearCurrent(Effect):
     @classmethod
     def from_components(cls, vx0, vy0, vx1, vy1, duration_s) -> "LinearCurrent":
         """From the north/east components [m/s] at the start and the end."""
-        return cls(np.hypot(vx0, vy0), np.degrees(np.arctan2(vy0, vx0)) % 360.0,
-                   np.hypot(vx1, vy1), np.degrees(np.arctan2(vy1, vx1)) % 360.0, duration_s)
+        start, end = Current.from_components(vx0, vy0), Current.from_components(vx1, vy1)
+        return cls(start.params["speed_mps"], start.params["set_deg"],
+                   end.params["speed_mps"], end.params["set_deg"], duration_s)
 
     def _ends(self):
         p = self.params
