@@ -1,7 +1,7 @@
 """The diagnosis on drawn cases (studies/diagnosis_sweep.py): the ones the screening's
 probes were added for."""
 
-import importlib.util
+import importlib
 import sys
 
 import pytest
