@@ -1,19 +1,73 @@
-"""Reading YAML input files with one-line errors (ship files, column maps, studies)."""
+"""Reading YAML input files with one-line errors (ship files, column maps, studies).
+
+Every YAML input goes through :func:`load_yaml` and its loader :class:`InputLoader`,
+PyYAML's safe loader with two changes (docs/ship-file.md, "YAML"):
+
+* a key given twice in one mapping is an error naming the key and both lines
+  (plain PyYAML keeps the last silently);
+* numbers with an exponent read as floats as in YAML 1.2 (YAML 1.2.2 spec,
+  10.3.2 "Tag Resolution" of the core schema): ``1e3``, ``354e-7``, ``.5e3``;
+  YAML 1.1, which PyYAML implements, wants a dot and a signed exponent
+  (``1.0e+3``) and reads the others as text.  Integers stay integers and quoted
+  scalars stay text.
+"""
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import yaml
 
 from ..errors import InputError
 
+__all__ = ["InputLoader", "load_yaml"]
+
+_MERGE_TAG = "tag:yaml.org,2002:merge"
+_FLOAT_TAG = "tag:yaml.org,2002:float"
+#: the YAML 1.2 core-schema floats that YAML 1.1 does not resolve (a dot or an exponent
+#: is required, so that integers keep resolving as integers)
+_FLOAT_12 = re.compile(r"""^[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)[eE][-+]?[0-9]+$""")
+
+
+class DuplicateKeyError(yaml.YAMLError):
+    """A key given twice in one mapping."""
+
+    def __init__(self, key, first_line: int, line: int):
+        super().__init__(f"key {key!r} given twice")
+        self.key, self.first_line, self.line = key, first_line, line
+
+
+class InputLoader(yaml.SafeLoader):
+    """The safe loader, refusing repeated mapping keys and resolving YAML 1.2 floats."""
+
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            seen: dict = {}
+            for key_node, _ in node.value:
+                # merge keys (<<) are meant to be overridden; complex keys are left to PyYAML
+                if key_node.tag == _MERGE_TAG or not isinstance(key_node, yaml.ScalarNode):
+                    continue
+                key = self.construct_object(key_node)
+                try:
+                    first = seen.get(key)
+                except TypeError:                     # unhashable: PyYAML's own error
+                    continue
+                if first is not None:
+                    raise DuplicateKeyError(key, first + 1, key_node.start_mark.line + 1)
+                seen[key] = key_node.start_mark.line
+        return super().construct_mapping(node, deep=deep)
+
+
+InputLoader.add_implicit_resolver(_FLOAT_TAG, _FLOAT_12, list("-+0123456789."))
+
 
 def load_yaml(path, what: str):
     """Parse the YAML file ``path``; ``what`` names it in messages ("ship file").
 
-    Raises InputError for a missing file, a directory, undecodable bytes and YAML
-    syntax errors (with line and column).  An empty file gives ``None``.
+    Raises InputError for a missing file, a directory, undecodable bytes, YAML
+    syntax errors (with line and column) and a key given twice in one mapping
+    (with both lines).  An empty file gives ``None``.
     """
     path = Path(path)
     if not path.exists():
@@ -25,7 +79,10 @@ def load_yaml(path, what: str):
     except UnicodeDecodeError:
         raise InputError(f"not a text (UTF-8) file; expected a {what}", source=str(path))
     try:
-        return yaml.safe_load(text)
+        return yaml.load(text, Loader=InputLoader)
+    except DuplicateKeyError as err:
+        raise InputError(f"line {err.line}: key {err.key!r} is given twice in the same mapping "
+                         f"(first at line {err.first_line}); keep one", source=str(path))
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
