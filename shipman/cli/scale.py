@@ -7,7 +7,7 @@ from typing import Optional
 
 import typer
 
-from ..errors import InputError, ShipmanError
+from ..errors import ShipmanError
 from . import Command, app, fail
 from .study import require
 
@@ -32,12 +32,12 @@ def scale(
 ):
     """Write a full-scale ship file from a model-scale one (Froude scaling, ITTC-78 corrections)."""
     require(ctx, ship=ship)
+    from ..io.rundir import check_out_dir
     from ..io.ship import load_ship, write_new_ship
     from ..scaling import froude_scale, parse_corrections
 
     try:
-        if out.exists():
-            raise InputError(f"{out} exists; shipman scale never overwrites a file (choose another --out)")
+        check_out_dir(out, file=True)
         names = parse_corrections(corrections)
         model_ship = load_ship(ship)
         full = froude_scale(model_ship, factor, rho_ship=rho, corrections=names, speed_kn=speed_kn,

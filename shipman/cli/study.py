@@ -57,7 +57,9 @@ def require(ctx, **values) -> None:
         return
     for name, value in values.items():
         if value is None or (isinstance(value, (list, tuple)) and not value):
-            ctx.fail(f"Missing argument '{name}'.")
+            shown = next((p.metavar for p in ctx.command.params if p.name == name and p.metavar),
+                         name)
+            ctx.fail(f"Missing argument '{shown}'.")
 
 
 def _given(ctx, name: str) -> bool:
@@ -85,6 +87,9 @@ def _run(command: str, ctx, p: dict):
     config, since = p.get("config"), p.get("since")
     workers, scheduler = p.get("workers"), p.get("scheduler")
     positional = [n for n in ("ship", "trials") if n in p and p[n] not in (None, [], ())]
+    if p.get("out") is not None:        # (an existing complete study there is resumed)
+        from ..io.rundir import check_out_place
+        check_out_place(p["out"])
     if since is not None and command != "identify":
         raise InputError("--since: scheduled re-fits apply to identify")
     from ..study.config import OPTIONS

@@ -52,10 +52,66 @@ def default_run_path(command: str, root="runs", started_utc: str | None = None) 
     return Path(root) / f"{command}-{_stamp(started_utc)}-{secrets.token_hex(3)}"
 
 
-def check_out_dir(out) -> Path:
-    """Refuse an output directory that exists and is not empty (before any work)."""
+def _shown(path: Path, like: Path) -> str:
+    """``path`` as the user wrote ``like``: relative to the working directory if
+    ``like`` was relative (and ``path`` lies under it), else absolute."""
+    if not like.is_absolute():
+        try:
+            return str(path.relative_to(Path.cwd()))
+        except ValueError:
+            pass
+    return str(path)
+
+
+def _work_area(name: str) -> bool:
+    """A directory shipman itself writes inside before it is complete: a run's hidden
+    temporary ``.<name>.part-...`` or a study's ``.<name>.study`` (docs/studies.md)."""
+    return name.startswith(".") and (PART in name or name.endswith(".study"))
+
+
+def enclosing_run_dir(path) -> Path | None:
+    """The nearest directory above ``path`` that is a finished run directory (holds
+    ``manifest.json``), or None.  Shipman's own work areas do not count: a study's
+    jobs are written inside its hidden ``.<name>.study/``."""
+    path = Path(path)
+    for parent in Path(os.path.abspath(path)).parents:
+        if _work_area(parent.name):
+            return None
+        if (parent / "manifest.json").is_file():
+            return parent
+    return None
+
+
+def check_out_place(out, *, command: str | None = None) -> Path:
+    """Refuse an output path whose place is wrong, whether or not it exists: inside a
+    finished run directory (results are never changed after the fact; the one
+    exception, docs/outputs.md, is the ``report/`` folder that ``shipman report RUN``
+    adds to ``RUN``, allowed with ``command="report"``), or below a file."""
     out = Path(out)
-    if out.exists():
+    run = enclosing_run_dir(out)
+    if run is not None and not (command == "report" and out.name == "report"
+                                and Path(os.path.abspath(out)).parent == run):
+        raise InputError(f"--out {out} is inside the run directory {_shown(run, out)}; "
+                         f"choose a path outside it")
+    for parent in reversed(out.parents):
+        if parent.exists() and not parent.is_dir():
+            raise InputError(f"--out {out}: {parent} is a file, not a directory; "
+                             f"choose another path")
+    return out
+
+
+def check_out_dir(out, *, command: str | None = None, file: bool = False) -> Path:
+    """Refuse an output path before any work; returns it as a Path.
+
+    The one home of the ``--out`` rules (docs/outputs.md): its place
+    (:func:`check_out_place`), and it must not exist or be an empty directory.
+    ``file``: the output is a file (``shipman scale``), which must not exist at all.
+    """
+    out = check_out_place(out, command=command)
+    if file:
+        if out.exists() or out.is_symlink():
+            raise InputError(f"--out {out} exists; it is never overwritten (choose another --out)")
+    elif out.exists():
         if not out.is_dir():
             raise InputError(f"--out {out}: exists and is not a directory; choose a new path")
         if any(out.iterdir()):
@@ -111,7 +167,7 @@ class RunDir:
         # ``started_utc``: when the run began (the manifest and the default name carry
         # the whole run's start, not the moment the results are written)
         self.started_utc = started_utc
-        self.final_path = (check_out_dir(out) if out is not None
+        self.final_path = (check_out_dir(out, command=command) if out is not None
                            else default_run_path(command, root, started_utc))
         self.command = command
         self.argv = list(sys.argv if argv is None else argv)
@@ -126,7 +182,8 @@ class RunDir:
         try:
             parent.mkdir(parents=True, exist_ok=True)
         except OSError as err:
-            raise InputError(f"cannot create {parent}: {err.strerror}")
+            raise InputError(f"cannot create {parent}, the directory of the run "
+                             f"{self.final_path}: {err.strerror}; choose another --out")
         sweep_stale(parent)
         self.path = parent / f".{self.final_path.name}{PART}{os.getpid()}-{secrets.token_hex(3)}"
         self.path.mkdir()
