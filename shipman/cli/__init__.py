@@ -22,9 +22,70 @@ import typer
 
 from ..errors import EXIT_BAD_INPUT, EXIT_INTERRUPTED, INTERRUPTED, InputError, ShipmanError
 
+try:                    # typer >= 0.2x carries its own copy of click
+    from typer._click import exceptions as _click_exceptions
+except ImportError:     # pragma: no cover
+    from click import exceptions as _click_exceptions
+
+_UsageError = _click_exceptions.UsageError
+#: ``shipman`` alone prints the help (click raises it as a usage error)
+_HelpInstead = getattr(_click_exceptions, "NoArgsIsHelpError", ())
+
+
+class _UsageLine(_UsageError):
+    """A usage error (a bad or missing flag or argument) told as every input error is,
+    one line on stderr and exit code 2 (docs/outputs.md, exit codes), instead of
+    click's usage block; the line ends with where the help is."""
+
+    def __init__(self, err):
+        message = err.format_message().rstrip().rstrip(".")
+        given = _given_text(err)
+        super().__init__(message if given is None else f"{message}, got {given!r}", ctx=err.ctx)
+        self.exit_code = EXIT_BAD_INPUT
+
+    def show(self, file=None) -> None:
+        where = self.ctx.command_path if self.ctx is not None else "shipman"
+        typer.echo(f"shipman: error: {self.format_message()} (see {where} --help)", err=True)
+
+
+def _given_text(err) -> str | None:
+    """The text a flag could not be converted from, when the conversion says it (typer's
+    number conversion names the value only in the error it raised from)."""
+    try:
+        value = err.__cause__.errors()[0]["input"]
+    except Exception:           # no such cause: the message says what is wrong
+        return None
+    return value if isinstance(value, str) else None
+
+
+class _OneLine:
+    """Turns the usage errors raised inside it into :class:`_UsageLine`."""
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, exc, tb):
+        if (isinstance(exc, _UsageError) and not isinstance(exc, (_UsageLine, _HelpInstead))):
+            raise _UsageLine(exc) from exc
+        return False
+
+
+class Group(typer.core.TyperGroup):
+    """The ``shipman`` group: a usage error of any command, found while the command
+    line is parsed or by the command (a missing argument), is one line."""
+
+    def make_context(self, *args, **kwargs):
+        with _OneLine():
+            return super().make_context(*args, **kwargs)
+
+    def invoke(self, ctx):
+        with _OneLine():
+            return super().invoke(ctx)
+
+
 # plain help (rich_markup_mode=None): units in brackets, "[deg]", are text, not markup
-app = typer.Typer(add_completion=True, no_args_is_help=True, pretty_exceptions_enable=False,
-                  rich_markup_mode=None,
+app = typer.Typer(cls=Group, add_completion=True, no_args_is_help=True,
+                  pretty_exceptions_enable=False, rich_markup_mode=None,
                   help="Ship manoeuvring simulation, sensitivity and identification from sea trials.")
 
 
