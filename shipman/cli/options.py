@@ -49,11 +49,39 @@ def with_options(*classes, extra=()):
 
         @functools.wraps(fn)
         def command(**kwargs):
+            from ..errors import InputError
+            try:
+                kwargs = checked(classes, kwargs)
+            except InputError as err:
+                from . import fail
+                fail(err)
             return fn(**kwargs)
         command.__signature__ = sig.replace(parameters=params)
         command.__annotations__ = {p.name: p.annotation for p in params}
         return command
     return deco
+
+
+def checked(classes, values: dict) -> dict:
+    """``values`` with the options of these classes checked against the kinds their
+    specs declare and normalised, by the rules a study file's options are checked with
+    (:func:`shipman.study.config.check_value`): a number finite and in its range
+    (``--heading nan``, ``--segment 0``, ``--threshold 2``, ``--max-iterations -5``),
+    ``--params`` naming coefficients once.  Raises one InputError naming every bad
+    flag."""
+    from ..errors import InputError
+    from ..study.config import check_value
+    problems: list[str] = []
+    out = dict(values)
+    seen = set()
+    for cls in classes:
+        for f, spec in cls.specs():
+            if values.get(f.name) is not None and f.name not in seen:   # shared: checked once
+                seen.add(f.name)
+                out[f.name] = check_value(spec.kind, values[f.name], spec.primary, problems)
+    if problems:
+        raise InputError(problems=problems)
+    return out
 
 
 def options_of(cls, values: dict):

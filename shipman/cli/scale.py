@@ -7,7 +7,7 @@ from typing import Optional
 
 import typer
 
-from ..errors import ShipmanError
+from ..errors import InputError, ShipmanError
 from . import Command, app, fail
 from .study import require
 
@@ -37,6 +37,7 @@ def scale(
     from ..scaling import froude_scale, parse_corrections
 
     try:
+        _finite(("--factor", factor), ("--rho", rho), ("--speed-kn", speed_kn))
         check_out_dir(out, file=True)
         names = parse_corrections(corrections)
         model_ship = load_ship(ship)
@@ -55,3 +56,14 @@ def scale(
     if not rec["corrections"]:
         typer.echo("  no scale-effect corrections (Froude scaling only)")
     typer.echo(str(out))
+
+
+def _finite(*flags) -> None:
+    """The numbers given finite (the ranges are the scaling's), by the rule every
+    command's number flags are checked with (:func:`shipman.cli.options.checked`)."""
+    from ..study.config import check_value
+    problems: list[str] = []
+    for flag, value in flags:
+        check_value("real", value, flag, problems)
+    if problems:
+        raise InputError(problems=problems)

@@ -137,7 +137,14 @@ def job_seed(base: int, key) -> int:
 def check_option(command: str, name: str, value, path: str, problems: list[str]):
     """Validate one option of a study file; return its normalised value (or None
     after a problem).  The kinds are those of :mod:`shipman.jobs.spec`."""
-    kind = OPTIONS[command][name]
+    return check_value(OPTIONS[command][name], value, path, problems)
+
+
+def check_value(kind, value, path: str, problems: list[str]):
+    """``value`` checked against an option's kind (:mod:`shipman.jobs.spec`): its
+    normalised value, or None after a problem ``'<path>: ...'``.  The one home of
+    these rules: a study file's options (``path`` its key path) and the command
+    line's flags (``path`` the flag, :func:`shipman.cli.options.checked`)."""
     if value is None:
         return None
     if isinstance(kind, tuple):
@@ -176,14 +183,20 @@ def check_option(command: str, name: str, value, path: str, problems: list[str])
             problems.append(f"{path}: expected auto, NAME,NAME or a list of names, got {value!r}")
             return None
         if not names:
-            problems.append(f"{path}: names no coefficient")
+            problems.append(f"{path}: empty; give auto or coefficient names NAME,NAME")
             return None
         if names == ["auto"]:
             return "auto"
         if "auto" in names:
             problems.append(f"{path}: auto cannot be combined with names")
             return None
+        twice = [n for i, n in enumerate(names) if n in names[:i]]
+        if twice:
+            problems.append(f"{path}: {', '.join(dict.fromkeys(twice))} given twice")
+            return None
         return ",".join(names)
+    if kind == "path":
+        return value
     if kind in KEY_VALUE_OPTIONS:
         return _check_key_values(kind, value, path, problems)
     raise AssertionError(kind)  # pragma: no cover

@@ -156,3 +156,16 @@ def test_cli_config_and_positional_refused(workspace):
     assert p.returncode == 2 and "--trial" in p.stderr
     p = run_cli("identify")             # without --config: the arguments are still required
     assert p.returncode == 2 and "Missing argument" in p.stderr
+
+
+@pytest.mark.parametrize("params,problem", [
+    ("Yuv,Nuv,Yuv", "options.params: Yuv given twice"),
+    (["Yuv", "Yuv", "Nuv", "Nuv"], "options.params: Yuv, Nuv given twice"),
+    (" , ", "options.params: empty; give auto or coefficient names NAME,NAME"),
+])
+def test_params_name_each_coefficient_once(workspace, params, problem):
+    """The rule --params is checked with too (shipman.study.config.check_value)."""
+    with pytest.raises(InputError) as e:
+        study_from_dict({"ships": ["ships/tanker.yaml"], "trials": ["trials/turn0.csv"],
+                         "options": {"params": params}}, base=workspace, command="identify")
+    assert e.value.problems == [problem]
