@@ -290,13 +290,18 @@ def _looks_numeric(cells) -> bool:
 
 def _read_cells(lines: list[str], hdr_i: int, headers: list[str], delim: str,
                 src: str) -> np.ndarray:
-    """The data rows as an array of cell text (rows x columns)."""
+    """The data rows as an array of cell text (rows x columns).  Raises on a row with
+    fewer fields than the header, or with more that are not all empty."""
     body = "\n".join(lines[hdr_i:]) + "\n"
+    width = _field_count_check(body, hdr_i, headers, delim, src)
+    # as many names as the longest row has fields: pandas would otherwise take a long
+    # first row's extra field as the index and shift every value by one column
+    names = headers + [f"\x00beyond {k + 1}" for k in range(len(headers), width)]
     try:
         kw = dict(sep=r"\s+") if delim == "whitespace" else dict(sep=delim, skipinitialspace=True)
         df = pd.read_csv(io.StringIO(body), dtype=str, keep_default_na=False, na_filter=False,
-                         skip_blank_lines=False, header=0, engine="c", names=headers,
-                         quoting=csv.QUOTE_MINIMAL, **kw)
+                         skip_blank_lines=False, header=0, engine="c", names=names,
+                         index_col=False, quoting=csv.QUOTE_MINIMAL, **kw)
     except pd.errors.ParserError as err:
         m = re.search(r"Expected (\d+) fields in line (\d+), saw (\d+)", str(err))
         if m:
@@ -307,7 +312,46 @@ def _read_cells(lines: list[str], hdr_i: int, headers: list[str], delim: str,
         raise InputError(f"cannot parse as CSV: {str(err).strip().splitlines()[-1]}", source=src)
     except (pd.errors.EmptyDataError, UnicodeError) as err:
         raise InputError(f"cannot parse as CSV: {err}", source=src)
-    return df.fillna("").to_numpy(dtype=object)
+    return df.fillna("").to_numpy(dtype=object)[:, :len(headers)]
+
+
+def _field_count_check(body: str, hdr_i: int, headers: list[str], delim: str, src: str) -> int:
+    """Every non-empty row must have a field for each header up to the last named one
+    (a header's trailing delimiter makes an unnamed last column that rows may omit);
+    fields beyond the header must be empty (a trailing delimiter on the data rows).
+    Returns the largest number of fields in a line (header included)."""
+    if delim == "whitespace":
+        records = (line.split() for line in body.split("\n")[:-1])
+    else:
+        records = csv.reader(io.StringIO(body), delimiter=delim, skipinitialspace=True)
+    named = max((i + 1 for i, h in enumerate(headers) if not h.startswith("\x00unnamed")),
+                default=len(headers))
+    width = len(headers)
+    short: list[tuple[int, int]] = []
+    long: list[tuple[int, int]] = []
+    for i, fields in enumerate(records):
+        k = len(fields)
+        width = max(width, k)
+        if i == 0 or not any(f.strip() for f in fields):
+            continue                      # the header; an empty row (dropped later)
+        if k < named:
+            short.append((hdr_i + 1 + i, k))
+        elif k > len(headers) and any(f.strip() for f in fields[len(headers):]):
+            long.append((hdr_i + 1 + i, k))
+    problems = []
+    header = f"the header has {len(headers)}" + (f" ({named} named)" if named < len(headers)
+                                                 else "")
+    for bad, what in ((short, "fewer"), (long, "more")):
+        if len(bad) == 1:
+            problems.append(f"row {bad[0][0]}: has {bad[0][1]} fields, {header}; fix or delete "
+                            f"the row (or check the delimiter)")
+        elif bad:
+            problems.append(f"{rows_text([r for r, _ in bad])}: {what} fields than the header "
+                            f"(e.g. row {bad[0][0]}: {bad[0][1]} fields, {header}); fix or "
+                            f"delete the rows (or check the delimiter)")
+    if problems:
+        raise InputError(problems=problems, source=src)
+    return width
 
 
 def _keep_rows(cells: np.ndarray, headers: list[str], unnamed: list[int], hdr_line: int,

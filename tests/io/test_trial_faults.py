@@ -1,0 +1,99 @@
+"""Trial logs the fuzz run found mishandled: ragged rows, ambiguous headers, a YAML file
+given as the log, time in milliseconds, ignored columns."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from shipman.errors import InputError
+from shipman.io.trial import read_trial
+
+from _paths import ROOT
+
+HEADER = "time_s,x_m,y_m,heading_deg,rudder_deg,rpm"
+ROWS = ["0,0,0,10,0,80", "1,5,0.5,10,0,80", "2,10,1,10,1,80", "3,15,1.5,11,2,80"]
+
+
+def write(tmp_path, lines, name="run.csv"):
+    p = tmp_path / name
+    p.write_text("".join(line + "\n" for line in lines))
+    return p
+
+
+def one_line(err) -> str:
+    text = str(err.value)
+    assert "\n" not in text
+    return text
+
+
+# ---------------------------------------------------------------------------
+# rows with fewer (or more) fields than the header
+# ---------------------------------------------------------------------------
+
+@pytest.mark.parametrize("row, fields", [
+    ("2,10,1,1,80", 5),          # a field dropped in the middle: values would shift left
+    ("2,10,1,10,1", 5),          # the last field missing
+    ("2,10", 2),
+])
+def test_a_row_with_fewer_fields_than_the_header_is_an_error(tmp_path, row, fields):
+    p = write(tmp_path, [HEADER, ROWS[0], ROWS[1], row, ROWS[3]])
+    with pytest.raises(InputError) as err:
+        read_trial(p)
+    assert one_line(err) == (f"{p}: row 4: has {fields} fields, the header has 6; fix or delete "
+                             f"the row (or check the delimiter)")
+
+
+def test_every_short_row_is_named_at_once(tmp_path):
+    p = write(tmp_path, [HEADER, ROWS[0], "1,5,0.5,10,0", "2,10,1,10", ROWS[3]])
+    with pytest.raises(InputError, match=r"rows 3, 4: fewer fields than the header \(e.g. row 3: "
+                                         r"5 fields, the header has 6\)"):
+        read_trial(p)
+
+
+def test_an_empty_cell_is_not_a_missing_field(tmp_path):
+    # the field is there but empty: an empty optional cell is a missing value ...
+    tr = read_trial(write(tmp_path, [HEADER + ",u_mps"] + [r + ",5" for r in ROWS[:2]]
+                          + [ROWS[2] + ","] + [ROWS[3] + ",5"]))
+    assert tr.meta["missing_values"] == {"u_mps": 1}
+    # ... and an empty required cell the error the docs describe
+    with pytest.raises(InputError, match=r"row 4: rpm \(column 'rpm'\) is empty"):
+        read_trial(write(tmp_path, [HEADER, ROWS[0], ROWS[1], "2,10,1,10,1,", ROWS[3]], "b.csv"))
+
+
+@pytest.mark.parametrize("how", ["every line", "header only", "rows only"])
+def test_a_trailing_delimiter_is_fine_wherever_it_is(tmp_path, how):
+    head = HEADER + ("," if how != "rows only" else "")
+    rows = [r + ("," if how != "header only" else "") for r in ROWS]
+    tr = read_trial(write(tmp_path, [head] + rows))
+    ref = read_trial(write(tmp_path, [HEADER] + ROWS, "ref.csv"))
+    for key in ("time", "x", "y", "psi", "delta", "n"):
+        assert np.array_equal(getattr(tr, key), getattr(ref, key)), key
+    assert tr.meta["ignored_columns"] == [] and tr.meta["warnings"] == []
+
+
+def test_a_long_first_row_does_not_shift_the_columns(tmp_path):
+    # pandas would take the extra field of a long first row as the index
+    p = write(tmp_path, [HEADER, ROWS[0] + ",9"] + ROWS[1:])
+    with pytest.raises(InputError) as err:
+        read_trial(p)
+    assert one_line(err).endswith("row 2: has 7 fields, the header has 6; fix or delete the row "
+                                  "(or check the delimiter)")
+
+
+def test_a_short_row_in_a_whitespace_delimited_log(tmp_path):
+    lines = [line.replace(",", "  ") for line in [HEADER] + ROWS]
+    (tmp_path / "w.columns.yaml").write_text("delimiter: whitespace\n")
+    assert len(read_trial(write(tmp_path, lines, "w.csv"))) == 4
+    lines[2] = "1  5  0.5  10  80"
+    with pytest.raises(InputError, match=r"row 3: has 5 fields, the header has 6"):
+        read_trial(write(tmp_path, lines, "w.csv"))
+
+
+def test_empty_and_comment_lines_are_not_short_rows(tmp_path):
+    (tmp_path / "c.columns.yaml").write_text("comment: '#'\n")
+    tr = read_trial(write(tmp_path, [HEADER, ROWS[0], "", "# a note, here", ROWS[1], ",,",
+                                     *ROWS[2:]], "c.csv"))
+    assert len(tr) == 4 and tr.meta["empty_rows_dropped"] == 2
+
