@@ -97,3 +97,30 @@ def test_empty_and_comment_lines_are_not_short_rows(tmp_path):
                                      *ROWS[2:]], "c.csv"))
     assert len(tr) == 4 and tr.meta["empty_rows_dropped"] == 2
 
+
+# ---------------------------------------------------------------------------
+# headers that are the same column after case-folding
+# ---------------------------------------------------------------------------
+
+def test_two_headers_equal_but_for_case_are_named_as_ambiguous(tmp_path):
+    p = write(tmp_path, [HEADER.replace("rpm", "RPM") + ",Rpm"] + [r + ",0" for r in ROWS])
+    with pytest.raises(InputError) as err:
+        read_trial(p)
+    msg = one_line(err)
+    assert "rpm: the headers 'RPM' and 'Rpm' are ambiguous" in msg
+    assert "missing required" not in msg
+
+
+def test_an_exact_match_wins_over_a_case_folded_one(tmp_path):
+    tr = read_trial(write(tmp_path, [HEADER + ",RPM"] + [r + ",0" for r in ROWS]))
+    assert tr.n[0] == pytest.approx(80 / 60) and tr.meta["ignored_columns"] == ["RPM"]
+
+
+def test_a_mapped_header_that_is_ambiguous(tmp_path):
+    (tmp_path / "m.columns.yaml").write_text("rpm: Prop\n")
+    p = write(tmp_path, [HEADER.replace("rpm", "prop") + ",PROP"] + [r + ",0" for r in ROWS],
+              "m.csv")
+    with pytest.raises(InputError, match=r"rpm: the headers 'prop' and 'PROP' are ambiguous"):
+        read_trial(p)
+    (tmp_path / "m.columns.yaml").write_text("rpm: PROP\n")          # exact: not ambiguous
+    assert read_trial(p).n[0] == 0.0

@@ -416,31 +416,36 @@ def _match_columns(cmap: dict, headers: list[str], src: str) -> dict[str, dict]:
     used: dict[str, dict] = {}
     for canon in CANONICAL:
         entry = cmap["columns"].get(canon)
-        if entry is not None:
-            col = _find_column(entry["column"], headers)
-            if col is None:
+        name = canon if entry is None else entry["column"]
+        hits = _find_column(name, headers)
+        if len(hits) > 1:
+            cols = " and ".join(repr(h) for h in hits)
+            problems.append(f"{canon}: the headers {cols} are ambiguous, the same column after "
+                            f"ignoring case and blanks; rename or delete one, or name the one "
+                            f"to use in a column map ({canon}: {{column: {hits[0]!r}}})")
+        elif entry is not None:
+            if not hits:
                 where = cmap.get("source") or "column map"
                 problems.append(f"{canon}: column {entry['column']!r} (from {where}) is not in "
                                 f"the file{did_you_mean(entry['column'], headers)}; found: "
                                 f"{', '.join(headers)}")
                 continue
-            used[canon] = dict(entry, column=col)
-        else:
-            col = _find_column(canon, headers)
-            if col is not None:
-                used[canon] = {"column": col, "unit": CANONICAL[canon][1], "sign": 1,
-                               "offset": 0.0, **({"frame": "from"} if canon in FRAMES else {})}
+            used[canon] = dict(entry, column=hits[0])
+        elif hits:
+            used[canon] = {"column": hits[0], "unit": CANONICAL[canon][1], "sign": 1,
+                           "offset": 0.0, **({"frame": "from"} if canon in FRAMES else {})}
     if problems:
         raise InputError(problems=problems, source=src)
     return used
 
 
-def _find_column(name: str, headers: list[str]) -> str | None:
+def _find_column(name: str, headers: list[str]) -> list[str]:
+    """The header ``name`` matches: itself, else the headers equal to it ignoring case
+    and blanks (more than one: ambiguous)."""
     if name in headers:
-        return name
+        return [name]
     key = re.sub(r"\s+", " ", name).strip().lower()
-    hits = [h for h in headers if re.sub(r"\s+", " ", h).strip().lower() == key]
-    return hits[0] if len(hits) == 1 else None
+    return [h for h in headers if re.sub(r"\s+", " ", h).strip().lower() == key]
 
 
 def _position_kind(used: dict, headers: list[str], path: Path) -> str:
