@@ -81,3 +81,19 @@ def test_checked_normalises_and_checks_a_flag_two_classes_share_once():
     # the defaults pass
     for cls in (IdentifyOptions, DiagnoseOptions, SimulateOptions, ReplayOptions):
         assert checked((cls,), cls.defaults()) == cls.defaults()
+
+
+@pytest.mark.parametrize("args,problem", [
+    (["--noise", "gps=1"], "--noise only applies with --as-trial (the trial log it writes); add "
+                           "--as-trial or drop --noise"),
+    (["--sample-dt", "1"], "--sample-dt only applies with --as-trial (the trial log it writes); "
+                           "add --as-trial or drop --sample-dt"),
+    (["--as-trial", "--seed", "3"], "--seed only applies with --noise (it seeds the noise); add "
+                                    "--noise or drop --seed"),
+])
+def test_an_export_flag_that_would_do_nothing_is_refused(tmp_path, args, problem):
+    """As a flag that applies to --trial logs only is (before: silently ignored)."""
+    p = run_cli("simulate", TANKER, "--duration", "30", *args, "--out", tmp_path / "run")
+    assert p.returncode == 2
+    assert p.stderr.strip().splitlines() == [f"shipman: error: {problem}"]
+    assert list(tmp_path.iterdir()) == []
