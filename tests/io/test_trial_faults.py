@@ -124,3 +124,50 @@ def test_a_mapped_header_that_is_ambiguous(tmp_path):
         read_trial(p)
     (tmp_path / "m.columns.yaml").write_text("rpm: PROP\n")          # exact: not ambiguous
     assert read_trial(p).n[0] == 0.0
+
+
+# ---------------------------------------------------------------------------
+# a YAML file given where the log is expected
+# ---------------------------------------------------------------------------
+
+SHIP_TEXT = (ROOT / "ships" / "esso_190k.yaml").read_text(encoding="utf-8")
+
+
+@pytest.mark.parametrize("name, why", [
+    ("ship.yaml", "a .yaml file"),            # it would be its own sidecar column map
+    ("ship.YML", "a .yaml file"),
+    ("ship.csv", "it looks like YAML: 'name: Esso 190,000 dwt tanker'"),
+    ("ship", "it looks like YAML"),
+])
+def test_a_yaml_file_as_the_log_is_one_short_line(tmp_path, name, why):
+    p = tmp_path / name
+    p.write_text(SHIP_TEXT)
+    with pytest.raises(InputError) as err:
+        read_trial(p)
+    msg = one_line(err)
+    assert msg.startswith(f"{p}: not a CSV trial log ({why}") and len(msg) < 300
+
+
+def test_a_log_with_a_comment_preamble_and_colons_is_not_taken_for_yaml(tmp_path):
+    (tmp_path / "p.columns.yaml").write_text("comment: '#'\n")
+    lines = ["# vessel: test", "# date: 2020-10-14", "# note: a: b", HEADER] + ROWS
+    assert len(read_trial(write(tmp_path, lines, "p.csv"))) == 4
+    lines = ["Trial: 7", HEADER] + ROWS                     # a preamble line, skipped
+    (tmp_path / "q.columns.yaml").write_text("skip_rows: 1\n")
+    assert len(read_trial(write(tmp_path, lines, "q.csv"))) == 4
+
+
+def test_cli_sensitivity_with_the_ship_file_as_the_log(tmp_path):
+    ship = ROOT / "ships" / "esso_190k.yaml"
+    p = subprocess.run([sys.executable, "-m", "shipman", "sensitivity", str(ship), str(ship)],
+                       cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 2
+    err = p.stderr.strip()
+    assert "\n" not in err and len(err) < 300
+    assert err.startswith(f"shipman: error: {ship}: not a CSV trial log")
+
+
+def test_a_short_log_after_a_long_key_value_preamble_is_not_taken_for_yaml(tmp_path):
+    (tmp_path / "k.columns.yaml").write_text("skip_rows: 8\n")
+    lines = [f"key{i}: value {i}" for i in range(8)] + [HEADER] + ROWS
+    assert len(read_trial(write(tmp_path, lines, "k.csv"))) == 4

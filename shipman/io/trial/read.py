@@ -110,7 +110,7 @@ def read_trial(path, columns: str | Path | Mapping | None = None) -> Trial:
     ------
     InputError
         With the file name and the row (spreadsheet line number) or column of
-        every problem found and what to do: missing file, empty file, header only,
+        every problem found and what to do: missing file, a YAML file, empty file, header only,
         binary data, wrong delimiter, missing required columns, text in a numeric
         column, empty cell in a required column, time not strictly increasing,
         latitude/longitude out of range, a rudder angle beyond ±90 deg, bad column map.
@@ -131,6 +131,7 @@ def read_trial(path, columns: str | Path | Mapping | None = None) -> Trial:
         raise InputError(f"trial log not found: {path}")
     if path.is_dir():
         raise InputError(f"{path} is a directory, expected a trial CSV file")
+    _refuse_yaml(path)
     cmap, warnings = resolve_column_map(path, columns)
     opts = cmap["options"]
     table = split_table(decode_text(path.read_bytes(), opts["encoding"], src), opts, path)
@@ -166,6 +167,28 @@ def read_trial(path, columns: str | Path | Mapping | None = None) -> Trial:
 # ---------------------------------------------------------------------------
 # bytes -> text -> header and rows
 # ---------------------------------------------------------------------------
+
+_YAML_KEY = re.compile(r"\s*(?:---|\.\.\.|-\s.*|[A-Za-z_][\w.-]*\s*:(?:\s.*)?)")
+
+
+def _refuse_yaml(path: Path, lines: list[str] | None = None) -> None:
+    """A YAML file (a ship file, column map or study) given as the log: by its name,
+    checked before the column map is looked for (``<stem>.yaml`` would be its own
+    sidecar), or by ``lines``, the lines from the header line on (mostly ``key: value``
+    and ``- item`` lines, ``#`` comments aside)."""
+    if lines is None:
+        if path.suffix.lower() not in (".yaml", ".yml"):
+            return
+        why = "a .yaml file"
+    else:
+        head = [h for h in lines[:60] if h.strip() and not h.lstrip().startswith("#")][:30]
+        keys = [bool(_YAML_KEY.fullmatch(h)) for h in head]
+        if not (len(head) >= 2 and keys[0] and sum(keys) >= max(2, 0.5 * len(head))):
+            return
+        why = f"it looks like YAML: {head[0].strip()[:40]!r}"
+    raise InputError(f"not a CSV trial log ({why}; a ship file, column map or study?); give "
+                     f"the trial's CSV log here", source=str(path))
+
 
 def decode_text(raw: bytes, encoding: str, src: str) -> str:
     if len(raw.strip()) == 0:
@@ -204,6 +227,7 @@ def split_table(text: str, opts: dict, path: Path) -> _Table:
     src = str(path)
     lines, comment_at = _lines(text, opts)
     hdr_i = _header_index(lines, opts["skip_rows"], src)
+    _refuse_yaml(path, lines[hdr_i:])
     headers, unnamed = _parse_header(lines[hdr_i], hdr_i, opts["delimiter"], path)
     cells = _read_cells(lines, hdr_i, headers, opts["delimiter"], src)
     return _keep_rows(cells, headers, unnamed, hdr_i + 1, comment_at, opts["skip_empty_rows"],
