@@ -50,9 +50,16 @@ from ..errors import InputError
 from ..units import KNOT
 from ..validation import check_keys, get_number, is_number, number_list
 from .effect import Effect, GridCurrent, register_effect
-from .grammar import speed_at
+from .grammar import speed_at, speed_within
 
 M2_PERIOD_S = 12.4206012 * 3600.0
+
+#: [m/s] the fastest current a flag or a mapping may declare.  The fastest tidal streams
+#: known run at about 11 m/s (Saltstraumen, Norway, up to about 20 kn), the ocean's
+#: currents far slower (the Gulf Stream's core about 2.5 m/s): a speed beyond this is a
+#: unit slip (cm/s, km/h), not a sea a ship manoeuvres in
+MAX_CURRENT_MPS = 12.0
+_FASTEST = "the fastest tidal streams known (about 11 m/s)"
 
 
 # ---------------------------------------------------------------------------
@@ -167,6 +174,9 @@ class Current(Effect):
         speed = get_number(config, "speed_kn", path, problems, lo=0.0, required=False)
         speed = speed * KNOT if speed is not None else \
             get_number(config, "speed_mps", path, problems, lo=0.0)
+        speed = speed_within(speed, MAX_CURRENT_MPS, _FASTEST,
+                             f"{path}.{'speed_kn' if 'speed_kn' in config else 'speed_mps'}",
+                             problems)
         sset = get_number(config, "set_deg", path, problems, lo=0.0, hi=360.0)
         if config.get("type") not in (None, "uniform", "constant"):
             problems.append(f"{path}.type: unknown current type {config.get('type')!r} "
@@ -424,5 +434,6 @@ def parse_current_text(text: str, flag: str = "--current"):
     """``SPEED[UNIT]@SET`` -> :class:`~shipman.environment.current.Current`."""
     if isinstance(text, str) and "," in text:
         raise InputError(f"{flag}: takes no options, expected SPEED@SET (e.g. 0.5@070), got {text!r}")
-    speed, sset = speed_at(text, flag, "SET", "0.5@070 (0.5 m/s towards 070 deg)")
+    speed, sset = speed_at(text, flag, "SET", "0.5@070 (0.5 m/s towards 070 deg)",
+                           limit=MAX_CURRENT_MPS, why=_FASTEST)
     return Current(speed_mps=speed, set_deg=sset)

@@ -15,7 +15,19 @@ _SPEED_AT = re.compile(r"^\s*([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)\s*"
                        re.IGNORECASE)
 
 
-def speed_at(text, flag, what, example):
+def speed_within(speed, limit, why, where, problems) -> float | None:
+    """``speed`` [m/s] if it is at most ``limit`` [m/s], else None and the problem
+    ``'<where>: <speed> m/s is beyond <why>; must be <= <limit> m/s'``."""
+    if speed is not None and speed > limit:
+        problems.append(f"{where}: {speed:.4g} m/s is beyond {why}; must be <= {limit:g} m/s "
+                        f"(check the unit)")
+        return None
+    return speed
+
+
+def speed_at(text, flag, what, example, limit=None, why=""):
+    """``(speed [m/s], angle [deg])`` of ``SPEED[UNIT]@ANGLE``; ``limit`` [m/s] the
+    fastest speed that is physically possible, ``why`` saying so."""
     if not isinstance(text, str):
         raise InputError(f"{flag}: expected text SPEED@{what}, got {text!r}")
     head = text.split(",")[0]
@@ -31,6 +43,8 @@ def speed_at(text, flag, what, example):
     problems = []
     if speed < 0:
         problems.append(f"{flag}: speed must be >= 0, got {m.group(1)}")
+    elif limit is not None:
+        speed_within(speed, limit, why, flag, problems)
     if not 0 <= angle <= 360:
         problems.append(f"{flag}: {what.lower()} must be in [0, 360] deg, got {m.group(3)}")
     if problems:

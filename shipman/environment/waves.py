@@ -126,6 +126,11 @@ from .effect import Effect, register_effect
 from .grammar import flag_options
 
 G = 9.81
+#: the steepest waves, height over length: a Stokes wave breaks at H / lambda = 0.142
+#: (Michell 1893), about 1/7; a sea's Hs / lambda_p stays well below it (DNV-RP-C205,
+#: 2010, sec. 3.5.5.4: 1/15 at Tp <= 8 s).  Declared waves must be less steep; the
+#: diagnosis' plausible waves too (docs/diagnosis.md)
+BREAKING_STEEPNESS = 1.0 / 7.0
 
 _trapz = getattr(np, "trapezoid", None) or getattr(np, "trapz")
 
@@ -895,8 +900,25 @@ def parse_waves_mapping(config: Mapping, path: str = "environment.waves", flag_s
         if lam is not None or T is not None:
             problems.append(f"{path}: an irregular sea takes the peak period, not "
                             f"{name('period_s')}/{name('wavelength_m')}")
+    steep = _steepness_problem(H, lam, T if spectrum is None else Tp, spectrum is not None, path)
+    if steep:
+        problems.append(steep)
     if problems:
         raise InputError(problems=problems)
     return Waves(H, 0.0 if frm is None else frm, period_s=T, wavelength_m=lam, spectrum=spectrum,
                  peak_period_s=Tp, gamma=3.3 if gamma is None else gamma, method=method,
                  scale=1.0 if scale is None else scale)
+
+
+def _steepness_problem(H, lam, T, irregular: bool, where: str) -> str | None:
+    """Why waves of height ``H`` [m] and length ``lam`` [m] (else of the deep-water
+    length of period ``T`` [s]; a sea: ``Hs`` and the peak period) cannot exist, or
+    None: at :data:`BREAKING_STEEPNESS` and steeper they break."""
+    if H is None or (lam is None and T is None):
+        return None
+    length = float(lam if lam is not None else wavelength_from_period(T))
+    if H < BREAKING_STEEPNESS * length:
+        return None
+    what = "Hs / lambda_p" if irregular else "H / lambda"
+    return (f"{where}: {what} = {H:g} m / {length:.4g} m = {H / length:.3g} is at or beyond the "
+            f"breaking limit 1/7 (such waves break); lower the height or make the waves longer")

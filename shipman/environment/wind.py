@@ -98,9 +98,16 @@ from ..units import KNOT
 from ..kinematics import earth_to_body, ground_velocity
 from ..validation import check_keys, get_number, text_number
 from .effect import Effect, PreparedEffect, register_effect
-from .grammar import flag_options, speed_at
+from .grammar import flag_options, speed_at, speed_within
 
 RHO_AIR = 1.224  # [kg/m^3], 20 C
+
+#: [m/s] the strongest wind a flag or a mapping may declare.  The strongest sustained
+#: surface winds measured are about 96 m/s (1-min mean, Hurricane Patricia, 2015; the
+#: record 113 m/s at Barrow Island, 1996, is a 3-s gust, not the mean wind the loads here
+#: take): a speed beyond this is a unit slip (km/h for m/s), not a sea
+MAX_WIND_MPS = 100.0
+_STRONGEST = "the strongest surface winds measured (about 96 m/s)"
 
 #: Blendermann (1994) coefficients: type -> (CDt, CDl_AF bow, CDl_AF stern, delta, kappa, text)
 BLENDERMANN = {
@@ -532,6 +539,8 @@ class Wind(_WindBase):
         kn = get_number(config, "speed_kn", path, problems, lo=0.0, required=False)
         speed = kn * KNOT if kn is not None else \
             get_number(config, "speed_mps", path, problems, lo=0.0)
+        speed = speed_within(speed, MAX_WIND_MPS, _STRONGEST,
+                             f"{path}.{'speed_kn' if kn is not None else 'speed_mps'}", problems)
         frm = get_number(config, "from_deg", path, problems, lo=0.0, hi=360.0)
         scale = get_number(config, "scale", path, problems, lo=0.0, required=False)
         opts = _windage_options(config, path, problems)
@@ -865,7 +874,8 @@ def parse_wind_text(text: str, flag: str = "--wind"):
     head = text.split(",")[0].strip().lower() if isinstance(text, str) else ""
     logged = head in ("logged", "logged:true", "logged:relative")
     if not logged:
-        speed, frm = speed_at(text, flag, "FROM", "15@300 (15 m/s from 300 deg), or logged")
+        speed, frm = speed_at(text, flag, "FROM", "15@300 (15 m/s from 300 deg), or logged",
+                              limit=MAX_WIND_MPS, why=_STRONGEST)
     rest = text.split(",", 1)[1] if "," in text else ""
     opts, problems = flag_options(rest, flag)
     windage = {}
