@@ -22,8 +22,10 @@ are required)::
                           # corrections with values before/after and sources)
 
 Validation collects *every* problem (unknown keys, missing keys, wrong types,
-impossible values) with its key path, e.g. ``particulars.T_m: must be > 0``,
-and raises one :class:`~shipman.errors.InputError` naming the file.
+impossible values, alone or together with other keys: proportions no ship has) with
+its key path, e.g.
+``particulars.T_m: must be > 0``, and raises one :class:`~shipman.errors.InputError`
+naming the file.
 """
 
 from __future__ import annotations
@@ -74,6 +76,30 @@ PROPULSION_KEYS = {
     "max_rpm": ("pos", "propeller speed limit [rpm]"),
     "time_constant_s": ("nonneg", "propeller speed time constant [s] (0: follows command)"),
 }
+
+#: Proportions no ship reaches, checked across keys (docs/ship-file.md, "Proportions").
+#: Each bound is far beyond the real extremes named beside it, so that a catamaran, a
+#: barge, a keel yacht or a ship in ballast still loads; they catch wrong units and keys
+#: swapped or mistyped, whose run would otherwise be nonsense.
+#:
+#: draught T_m (and T_fore_m, T_aft_m) < 2 B_m: deep-keel yachts reach T = B (America's
+#: Cup AC75: beam and draught 5 m); merchant ships have B/T 2-4
+DRAUGHT_PER_BEAM = 2.0
+#: beam B_m < 2 Lpp_m: the circular ironclad Novgorod (1873) had L = B = 30.8 m, and the
+#: Lpp of a round hull is shorter than its diameter
+BEAM_PER_LENGTH = 2.0
+#: propeller diameter D_P_m < 2 x the deepest draught (T_m, T_fore_m, T_aft_m): tunnel
+#: sterns carry D_P = 1.36 T (the launch Consuta, 1898: 30-in propeller, 22-in draught), a
+#: VLCC at the MARPOL Annex I reg. 18 minimum ballast draught 2 + 0.02 L about 1.2 T; at
+#: 2 T more than half the disc is out of the water even with its tips at the keel.  The
+#: same bound holds the rudder span H_R_m (0.63-0.91 T in the bundled ships).  D_P_m < B_m
+#: as well: a propeller disc wider than the hull (the bundled ships: 0.17-0.26 B).
+IMMERSED_PER_DRAUGHT = 2.0
+#: displaced volume V against the box Lpp B T (times C_B when given): C_B by its
+#: definition V / (L B T) (Lpp against the waterline length: a few per cent), so a
+#: factor 2 either way is an inconsistent file, never a hull form
+VOLUME_FACTOR = 2.0
+
 TOP_KEYS = {"name", "model", "description", "references", "particulars", "forms",
             "coefficients", "rudder", "propulsion", "windage", "waves", "metadata",
             "coefficient_uncertainty"}
@@ -188,6 +214,89 @@ def _check_value(path: str, v, kind: str, problems: list[str]) -> None:
                         f"{WATER_DENSITY[0]:g}-{WATER_DENSITY[1]:g}); check the units")
 
 
+def _size(section: Mapping, key: str) -> float | None:
+    """``section[key]`` as a float if it passed :func:`_check_value` as a size (finite,
+    > 0, within :data:`MAX_MAGNITUDE`), else None: a bad value has its own problem and
+    takes no part in the checks across keys."""
+    v = section.get(key)
+    if is_number(v, finite=True) and 0 < v <= MAX_MAGNITUDE:
+        return float(v)
+    return None
+
+
+def _check_proportions(part: Mapping, propulsion: Mapping, problems: list[str]) -> None:
+    """Values no ship has, across keys (the bounds above; docs/ship-file.md, "Proportions").
+
+    Each message names the key, the bound and the key the bound comes from.  The volume
+    is compared with L B T (C_B) only when every particular passed (its own check and
+    those above), so that one wrong draught or density is one problem, not two.
+    """
+    L, B = _size(part, "Lpp_m"), _size(part, "B_m")
+    if B and L and B >= BEAM_PER_LENGTH * L:
+        problems.append(f"particulars.B_m: {B:g} m must be less than {BEAM_PER_LENGTH:g} x "
+                        f"particulars.Lpp_m = {BEAM_PER_LENGTH * L:g} m; check the units")
+    drafts = {k: _size(part, k) for k in ("T_m", "T_fore_m", "T_aft_m")}
+    for key, T in drafts.items():
+        if T and B and T >= DRAUGHT_PER_BEAM * B:
+            problems.append(f"particulars.{key}: {T:g} m must be less than {DRAUGHT_PER_BEAM:g} "
+                            f"x particulars.B_m = {DRAUGHT_PER_BEAM * B:g} m; check the units")
+    # G lies over the centre of buoyancy, inside the immersed hull
+    xG = part.get("xG_m")
+    if L and is_number(xG, finite=True) and abs(xG) >= L / 2:
+        problems.append(f"particulars.xG_m: {xG:g} m puts the centre of gravity outside the "
+                        f"ship: |xG_m| must be less than particulars.Lpp_m / 2 = {L / 2:g} m "
+                        f"(xG_m is from midship, forward positive)")
+    # mass within a hull of length Loa has a radius of gyration <= Loa / 2
+    for key in ("kzz_m", "kyy_m"):
+        k = _size(part, key)
+        if k and L and k >= L:
+            problems.append(f"particulars.{key}: {k:g} m must be less than particulars.Lpp_m = "
+                            f"{L:g} m (a ship's radius of gyration is about 0.25 Lpp)")
+    deep = max((k for k in drafts if drafts[k]), key=lambda k: drafts[k], default=None)
+    for key in ("D_P_m", "H_R_m"):
+        d = _size(part, key)
+        bounds = [(IMMERSED_PER_DRAUGHT * drafts[deep],
+                   f"{IMMERSED_PER_DRAUGHT:g} x particulars.{deep}")] if deep else []
+        if key == "D_P_m" and B:
+            bounds.append((B, "particulars.B_m"))
+        if d and bounds and d >= min(bounds)[0]:
+            bound, text = min(bounds)
+            problems.append(f"particulars.{key}: {d:g} m must be less than {text} = {bound:g} "
+                            f"m; check the units")
+    # the hull's lateral area L T: the bundled ships' rudders have 1.7-2.2 % of it
+    A, T = _size(part, "A_R_m2"), drafts["T_m"]
+    if A and L and T and A >= L * T:
+        problems.append(f"particulars.A_R_m2: {A:g} m^2 must be less than particulars.Lpp_m x "
+                        f"T_m = {L * T:g} m^2 (the hull's lateral area; a rudder has 1-5 % of "
+                        f"it); check the units")
+    # the limit --rpm is checked against (shipman.manoeuvres), in its words
+    rpm, max_rpm = _size(part, "nominal_rpm"), _size(propulsion, "max_rpm")
+    if rpm and max_rpm and rpm > max_rpm:
+        problems.append(f"particulars.nominal_rpm: {rpm:g} exceeds propulsion.max_rpm = "
+                        f"{max_rpm:g}; lower it or raise the limit")
+    if any(p.startswith("particulars.") for p in problems) or not (L and B and T):
+        return
+    rho = _size(part, "rho_kgpm3") or RHO_SEA
+    mass, V = _size(part, "mass_kg"), _size(part, "displacement_m3")
+    if mass and V and not (1 / VOLUME_FACTOR <= mass / (rho * V) <= VOLUME_FACTOR):
+        problems.append(f"particulars.mass_kg: {mass:g} kg is {mass / (rho * V):.3g} times "
+                        f"rho_kgpm3 x displacement_m3 = {rho * V:.4g} kg; give one of them, "
+                        f"or check the units")
+        return
+    CB = _size(part, "CB")
+    box = L * B * T * (CB or 1.0)
+    key, volume = ("mass_kg", mass / rho) if mass else ("displacement_m3", V)
+    if volume is None:
+        return
+    ratio = volume / box
+    if ratio > VOLUME_FACTOR or (CB and ratio < 1 / VOLUME_FACTOR):
+        given = (f"{mass:g} kg ({volume:.4g} m^3 of water)" if key == "mass_kg"
+                 else f"{volume:g} m^3")
+        box_text = "Lpp_m x B_m x T_m" + (" x CB" if CB else "")
+        problems.append(f"particulars.{key}: {given} is {ratio:.3g} times particulars."
+                        f"{box_text} = {box:.4g} m^3; check the particulars and their units")
+
+
 def _check_section(name: str, section, allowed: Mapping[str, tuple], problems: list[str],
                    required: tuple = ()) -> dict:
     if section is None:
@@ -270,7 +379,7 @@ def ship_from_dict(data: Any, source: str | None = None) -> Ship:
         for k, desc in spec.particulars_required.items():
             allowed_part.setdefault(k, ("pos", desc))
         for k, (default, desc) in spec.particulars_optional.items():
-            allowed_part.setdefault(k, ("real", desc))
+            allowed_part.setdefault(k, ("pos", desc))     # sizes, as the required ones
     if "particulars" not in data:
         problems.append("particulars: missing")
     required = ("Lpp_m", "B_m", "T_m") + tuple(k for k in (spec.particulars_required if spec else ())
@@ -285,6 +394,7 @@ def ship_from_dict(data: Any, source: str | None = None) -> Ship:
     if is_number(rudder.get("max_deg")) and rudder["max_deg"] > 90:
         problems.append(f"rudder.max_deg: {rudder['max_deg']} deg is beyond 90 deg")
     propulsion = _check_section("propulsion", data.get("propulsion"), PROPULSION_KEYS, problems)
+    _check_proportions(particulars, propulsion, problems)
 
     forms, forms_ok = _check_forms(data.get("forms"), model, model_name, problems)
 
