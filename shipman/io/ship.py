@@ -22,8 +22,8 @@ are required)::
                           # corrections with values before/after and sources)
 
 Validation collects *every* problem (unknown keys, missing keys, wrong types,
-impossible values, alone or together with other keys: proportions no ship has) with
-its key path, e.g.
+impossible values, alone or together with other keys: proportions no ship has and
+coefficients outside their physical range) with its key path, e.g.
 ``particulars.T_m: must be > 0``, and raises one :class:`~shipman.errors.InputError`
 naming the file.
 """
@@ -99,6 +99,23 @@ IMMERSED_PER_DRAUGHT = 2.0
 #: definition V / (L B T) (Lpp against the waterline length: a few per cent), so a
 #: factor 2 either way is an inconsistent file, never a hull form
 VOLUME_FACTOR = 2.0
+
+#: coefficients with a physical range, by model: name -> (low, high, what), both bounds
+#: open.  Wake fraction: 1 - w_P0 is the propeller's inflow per ship speed, so w_P0 >= 1
+#: is no inflow going ahead and w_P0 <= -1 twice the ship's speed; real values are -0.1
+#: (Taylor's twin-screw estimate 0.55 C_B - 0.2 is negative for fine hulls) to 0.7 (the
+#: 3 m Esso Osaka model: 0.614).  Thrust deduction: the hull keeps (1 - t) of the thrust,
+#: none at t = 1, twice it at t = -1; real values 0-0.5.  Positions by Lpp: the ends are
+#: near +-0.5 (the S-175's x'_P is -0.526), +-1 is half a ship length beyond them.
+_WAKE = (-1.0, 1.0, "wake fraction")
+_THRUST_DEDUCTION = (-1.0, 1.0, "thrust deduction")
+COEFFICIENT_RANGES = {
+    "mmg": {"wP0": _WAKE, "tP": _THRUST_DEDUCTION,
+            "xP": (-1.0, 1.0, "propeller position x_P / Lpp; the ship's ends are near +-0.5"),
+            "xR": (-1.0, 1.0, "rudder position x_R / Lpp; the ship's ends are near +-0.5")},
+    "vbg_tanker": {"t": _THRUST_DEDUCTION},
+}
+COEFFICIENT_RANGES["mmg4"] = dict(COEFFICIENT_RANGES["mmg"])
 
 TOP_KEYS = {"name", "model", "description", "references", "particulars", "forms",
             "coefficients", "rudder", "propulsion", "windage", "waves", "metadata",
@@ -297,6 +314,16 @@ def _check_proportions(part: Mapping, propulsion: Mapping, problems: list[str]) 
                         f"{box_text} = {box:.4g} m^3; check the particulars and their units")
 
 
+def _check_range(path: str, v, rng, problems: list[str]) -> None:
+    """A problem if the finite number ``v`` is outside the open range ``rng`` = (low,
+    high, what) of :data:`COEFFICIENT_RANGES` (None: no range)."""
+    if rng is None or not is_number(v, finite=True):
+        return
+    lo, hi, what = rng
+    if not lo < v < hi:
+        problems.append(f"{path}: must be in ({lo:g}, {hi:g}) ({what}), got {v!r}")
+
+
 def _check_section(name: str, section, allowed: Mapping[str, tuple], problems: list[str],
                    required: tuple = ()) -> dict:
     if section is None:
@@ -422,6 +449,8 @@ def ship_from_dict(data: Any, source: str | None = None) -> Ship:
                                     f"{model_name!r}")
                 continue
             _check_value(f"coefficients.{key}", value, "real", problems)
+            _check_range(f"coefficients.{key}", value, COEFFICIENT_RANGES.get(model_name, {})
+                         .get(key), problems)
             coefficients[key] = value
         for key, (default, _desc) in optional.items():
             if key not in coefficients and default is not None:

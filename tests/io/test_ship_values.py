@@ -1,8 +1,10 @@
 """Impossible values in ship files are refused, across keys, with the key, the bound and
 the key it comes from (shipman/io/ship.py; docs/ship-file.md, "Proportions"); real
-extremes (keel yachts, round hulls, tunnel sterns) still load."""
+extremes (keel yachts, round hulls, tunnel sterns, negative wakes) still load."""
 
 import copy
+import subprocess
+import sys
 
 import pytest
 import yaml
@@ -80,6 +82,18 @@ REFUSED = [
      "particulars.A_R_m2: 7000 m^2 must be less than particulars.Lpp_m x T_m = 6656 m^2"),
     ("kvlcc2.yaml", {"particulars__B_m": 640, "particulars__displacement_m3": 3.45e6},
      "particulars.B_m: 640 m must be less than 2 x particulars.Lpp_m = 640 m"),
+    ("kvlcc2.yaml", {"coefficients__wP0": 5}, ("coefficients.wP0: must be in (-1, 1) (wake "
+                                               "fraction), got 5")),
+    ("kvlcc2.yaml", {"coefficients__wP0": 1.0}, "coefficients.wP0: must be in (-1, 1)"),
+    ("kvlcc2.yaml", {"coefficients__tP": -1.0}, ("coefficients.tP: must be in (-1, 1) (thrust "
+                                                 "deduction), got -1")),
+    ("s175.yaml", {"coefficients__wP0": 1.2}, "coefficients.wP0: must be in (-1, 1)"),
+    ("esso_190k.yaml", {"coefficients__t": 1.5}, ("coefficients.t: must be in (-1, 1) (thrust "
+                                                  "deduction), got 1.5")),
+    ("kvlcc2.yaml", {"coefficients__xR": -5}, ("coefficients.xR: must be in (-1, 1) (rudder "
+                                               "position x_R / Lpp")),
+    ("s175.yaml", {"coefficients__xP": 1.5}, ("coefficients.xP: must be in (-1, 1) (propeller "
+                                              "position x_P / Lpp")),
     ("kvlcc2.yaml", {"particulars__displacement_m3": 700000.0},
      ("particulars.displacement_m3: 700000 m^3 is 2.24 times particulars.Lpp_m x B_m "
       "x T_m x CB = 3.127e+05 m^3")),
@@ -127,12 +141,18 @@ EXTREMES = [
     ("ballast, D_P = 1.2 T", "esso_osaka.yaml",
      {"particulars__T_m": 7.6, "particulars__displacement_m3": 108660.0,
       "particulars__H_R_m": 13.83}),
+    ("twin-screw fine hull: negative wake and thrust deduction", "kvlcc2.yaml",
+     {"coefficients__wP0": -0.1, "coefficients__tP": -0.05}),
+    ("full-form model wake 0.9, thrust deduction 0.6", "kvlcc2_l7.yaml",
+     {"coefficients__wP0": 0.9, "coefficients__tP": 0.6}),
     ("catamaran: V / (L B T) = 0.1 over its overall beam, no CB", "s175.yaml",
      {"particulars__displacement_m3": 3778.0}),
     ("V at 1.9 L B T C_B (the wrong C_B, still within the factor 2)", "kvlcc2.yaml",
      {"particulars__displacement_m3": 594000.0}),
     ("centre of gravity at 0.45 Lpp, radius of gyration 0.9 Lpp", "kvlcc2.yaml",
      {"particulars__xG_m": 144.0, "particulars__kzz_m": 288.0}),
+    ("propeller and rudder beyond the perpendiculars", "s175.yaml",
+     {"coefficients__xP": -0.9, "coefficients__xR": 0.9}),
     ("nominal rpm at the limit", "esso_190k.yaml", {"particulars__nominal_rpm": 80.0}),
 ]
 
@@ -140,6 +160,19 @@ EXTREMES = [
 @pytest.mark.parametrize("what, name, changes", EXTREMES, ids=[e[0] for e in EXTREMES])
 def test_real_extremes_still_load(what, name, changes):
     ship_from_dict(_with(name, **changes))
+
+
+def test_cli_names_file_key_and_bound_in_one_line(tmp_path):
+    f = tmp_path / "wake.yaml"
+    f.write_text(yaml.safe_dump(_with("kvlcc2.yaml", coefficients__wP0=5)))
+    p = subprocess.run([sys.executable, "-m", "shipman", "simulate", str(f), "--duration", "30",
+                        "--out", str(tmp_path / "never")], capture_output=True, text=True,
+                       check=False, timeout=300)
+    assert p.returncode == 2, p.stderr
+    assert "Traceback" not in p.stderr
+    assert p.stderr.strip().splitlines() == [
+        f"shipman: error: {f}: coefficients.wP0: must be in (-1, 1) (wake fraction), got 5"]
+    assert not (tmp_path / "never").exists()
 
 
 @pytest.mark.parametrize("key, value", [("rho_kgpm3", 1.025), ("CB", 1.5)])
