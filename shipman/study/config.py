@@ -386,6 +386,9 @@ def study_from_dict(data: Any, base=".", source: str | None = None, command: str
     ship_entries = _ship_entries(data.get("ships"), base, command, columns, problems)
     manoeuvres = _manoeuvres(data.get("manoeuvres"), command, problems)
     refit = _refit(data.get("refit"), command, problems)
+    if command == "simulate":
+        problems += _manoeuvre_problems(ship_entries, study_trials, variants, opts, over,
+                                        manoeuvres, data.get("manoeuvres") is not None)
     jobs: list[JobSpec] = []
     if not problems:
         jobs = _expand_jobs(command, group, ship_entries, study_trials, variants, opts, over,
@@ -433,7 +436,8 @@ def _variants(raw_var, command: str, problems: list[str]) -> list[tuple]:
 
 
 def _ship_entries(ships_raw, base: Path, command: str, columns, problems: list[str]) -> list[tuple]:
-    """``ships:`` -> [(label, absolute path, own trials or None, column map, options)]."""
+    """``ships:`` -> [(label, absolute path, own trials or None, column map, options, key
+    path)]."""
     ship_entries = []
     if ships_raw is None:
         problems.append("ships: missing (a list of ship YAML files or globs)")
@@ -459,7 +463,7 @@ def _ship_entries(ships_raw, base: Path, command: str, columns, problems: list[s
                             f"options:), got {entry!r}")
             continue
         for label, absp in found:
-            ship_entries.append((label, absp, own, cols, sopts))
+            ship_entries.append((label, absp, own, cols, sopts, p))
     return ship_entries
 
 
@@ -485,6 +489,67 @@ def _manoeuvres(raw_man, command: str, problems: list[str]) -> list[dict]:
         manoeuvres.append(_check_options("simulate", {k: v for k, v in m.items()
                                                       if k not in bad}, p, problems))
     return manoeuvres
+
+
+#: a manoeuvre's flag -> its option (the names Manoeuvre.validate's problems start with)
+_MANOEUVRE_FLAGS = {spec.primary: f.name for f, spec in SimulateOptions.specs()
+                    if f.name in MANOEUVRE_FIELDS}
+
+
+def _manoeuvre_problems(ship_entries, study_trials, variants, opts, over, manoeuvres,
+                        listed: bool) -> list[str]:
+    """Each simulated manoeuvre checked as its job would check it
+    (:meth:`shipman.manoeuvres.Manoeuvre.validate`: ranges, and the ship's rudder and
+    propeller limits and draught), before anything runs, so that they are reported
+    with the file's other problems (docs/studies.md).  Each names the key that set the
+    value; one that holds for some of the ships only names them.  A ship file that
+    does not load is left to its job."""
+    from ..errors import ShipmanError
+    from ..io.ship import load_ship
+    found: dict[str, list[str]] = {}
+    loaded = 0
+    for label, absp, own, _, sopts, spath in ship_entries:
+        trials = own if own is not None else study_trials
+        mans = manoeuvres or ([] if trials else [{}])
+        if not mans:
+            continue
+        try:
+            ship = load_ship(absp)
+        except ShipmanError:
+            continue
+        loaded += 1
+        for j, (_, vopts) in enumerate(variants):
+            merged = {**opts, **sopts, **vopts, **over}
+            for i, m in enumerate(mans):
+                spec = {**{k: v for k, v in merged.items() if k in MANOEUVRE_FIELDS}, **m}
+                try:
+                    Manoeuvre(**spec).validate(ship)
+                except InputError as err:
+                    sources = ((m, f"manoeuvres[{i}]"), (over, "command line"),
+                               (vopts, f"variants[{j}]"), (sopts, f"{spath}.options"),
+                               (opts, "options"))
+                    for problem in err.problems:
+                        text = _keyed(problem, sources, f"manoeuvres[{i}]" if listed else "options")
+                        found.setdefault(text, [])
+                        if label not in found[text]:
+                            found[text].append(label)
+    return [text if len(labels) == loaded else f"{text} (ship {', '.join(labels)})"
+            for text, labels in found.items()]
+
+
+def _keyed(problem: str, sources, default: str) -> str:
+    """``'--duration: must be ...'`` as ``'manoeuvres[0].duration_s: must be ...'``: the
+    flag a manoeuvre's problem starts with as the key path of the mapping that set it."""
+    flag, sep, rest = problem.partition(": ")
+    key = _MANOEUVRE_FLAGS.get(flag) if sep else None
+    if key is not None:
+        where = next((f"{path}.{key}" for mapping, path in sources if key in mapping),
+                     f"{default}.{key}")
+        return f"{where}: {rest}"
+    # a problem of several flags ("give either --rpm or --speed-kn"): where the first is set
+    named = [k for f, k in _MANOEUVRE_FLAGS.items() if re.search(rf"{re.escape(f)}\b", problem)]
+    where = next((path for k in named for mapping, path in sources if k in mapping), default)
+    return f"{where}: {problem}"
 
 
 def _refit(raw_refit, command: str, problems: list[str]) -> dict:
@@ -520,7 +585,7 @@ def _expand_jobs(command, group, ship_entries, study_trials, variants, opts, ove
     """Every ship x variant (x trial or manoeuvre) as a job, options merged in the
     order study, ship, variant, command line."""
     jobs: list[JobSpec] = []
-    for label, absp, own, cols, sopts in ship_entries:
+    for label, absp, own, cols, sopts, _ in ship_entries:
         trials = own if own is not None else study_trials
         for vname, vopts in variants:
             merged = {**opts, **sopts, **vopts, **over}

@@ -169,3 +169,50 @@ def test_params_name_each_coefficient_once(workspace, params, problem):
         study_from_dict({"ships": ["ships/tanker.yaml"], "trials": ["trials/turn0.csv"],
                          "options": {"params": params}}, base=workspace, command="identify")
     assert e.value.problems == [problem]
+
+
+def test_a_manoeuvre_s_problems_are_reported_with_the_file_s_others(workspace):
+    """docs/studies.md: everything checkable without running is reported at once; a
+    manoeuvre is checked as its job would check it (before: the first problem only, and
+    a bad duration_s a failed job after the study had started)."""
+    f = write_study(workspace / "bad_kind.yaml", ships=["ships/tanker.yaml"],
+                    manoeuvres=[{"kind": "barrelroll", "duration_s": -30}])
+    with pytest.raises(InputError) as e:
+        load_study(f, command="simulate")
+    assert e.value.problems == [
+        "manoeuvres[0].kind: 'barrelroll' is not one of turning, initial_turning, zigzag, "
+        "pullout, spiral, reverse_spiral, stopping, straight",
+        "manoeuvres[0].duration_s: must be in (0, 1e6) s, got -30.0"]
+    p = run_cli("simulate", "--config", f, "--out", workspace / "run")
+    assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1
+    assert "manoeuvres[0].kind" in p.stderr and "manoeuvres[0].duration_s" in p.stderr
+    assert not (workspace / "run").exists()
+
+
+def test_a_manoeuvre_s_problem_names_the_key_that_set_it_and_the_ship_it_is_for(workspace):
+    small = workspace / "ships" / "small.yaml"
+    text = (workspace / "ships" / "tanker.yaml").read_text()
+    small.write_text(text.replace("max_deg: 35", "max_deg: 30"))
+    assert small.read_text() != text
+    data = {"ships": ["ships/tanker.yaml", "ships/small.yaml"], "options": {"dt_s": 20},
+            "variants": [{"name": "both", "rpm": 40, "speed_kn": 8}],
+            "manoeuvres": [{"kind": "zigzag", "rudder_deg": 33, "zigzag_deg": 100}, "turning"]}
+    with pytest.raises(InputError) as e:
+        study_from_dict(data, base=workspace, command="simulate")
+    problems = e.value.problems
+    assert "options.dt_s: must be in (0, 10] s, got 20.0" in problems
+    assert "variants[0]: give either --rpm or --speed-kn, not both" in problems
+    assert "manoeuvres[1]: give either --rpm or --speed-kn, not both" not in problems
+    assert "manoeuvres[0].zigzag_deg: switching heading must be in (0, 90) deg, got 100.0" in problems
+    # the rudder limit of one ship: that ship named; the default 35 deg of the turning too
+    assert ("manoeuvres[0].rudder_deg: 33.0 deg exceeds the ship's rudder limit rudder.max_deg = "
+            "30.0 deg (ship ships/small.yaml)") in problems
+    assert ("manoeuvres[1].rudder_deg: 35.0 deg exceeds the ship's rudder limit rudder.max_deg = "
+            "30.0 deg (ship ships/small.yaml)") in problems
+    assert len(problems) == 5, problems
+    # a good study still loads, and a ship file that does not load is its job's problem
+    (workspace / "ships" / "broken.yaml").write_text("model: nope\n")
+    st = study_from_dict({"ships": ["ships/tanker.yaml", "ships/broken.yaml"],
+                          "manoeuvres": [{"kind": "turning", "duration_s": 60}]},
+                         base=workspace, command="simulate")
+    assert len(st.jobs) == 2
