@@ -171,3 +171,58 @@ def test_a_short_log_after_a_long_key_value_preamble_is_not_taken_for_yaml(tmp_p
     (tmp_path / "k.columns.yaml").write_text("skip_rows: 8\n")
     lines = [f"key{i}: value {i}" for i in range(8)] + [HEADER] + ROWS
     assert len(read_trial(write(tmp_path, lines, "k.csv"))) == 4
+
+
+# ---------------------------------------------------------------------------
+# time logged in milliseconds
+# ---------------------------------------------------------------------------
+
+def _moving(n=200, dt=1.0, time_scale=1.0, speed=5.0):
+    """A ship going north at ``speed`` m/s, sampled every ``dt`` s, its time column
+    written ``time_scale`` times the seconds; with a logged u_mps."""
+    lines = [HEADER + ",u_mps"]
+    for k in range(n):
+        t = k * dt
+        lines.append(f"{t * time_scale:.10g},{speed * t:.10g},0,0,{5 * (k % 40 < 20):g},80,"
+                     f"{speed:g}")
+    return lines
+
+
+def test_time_in_milliseconds_is_warned_about_naming_the_column_and_the_unit(tmp_path):
+    tr = read_trial(write(tmp_path, _moving(time_scale=1000.0)))
+    hits = [w for w in tr.meta["warnings"] if w.startswith("time_s (column 'time_s', unit s)")]
+    assert len(hits) == 1 and "1000 s" in hits[0] and "milliseconds" in hits[0]
+    assert "set unit: ms" in hits[0]
+    # the speed check, which also fires, no longer blames the positions alone
+    assert any("u_mps" in w and "time in ms?" in w for w in tr.meta["warnings"])
+
+
+def test_a_10_hz_log_in_milliseconds_is_caught_at_the_limit(tmp_path):
+    tr = read_trial(write(tmp_path, _moving(n=2000, dt=0.1, time_scale=1000.0)))
+    assert any("milliseconds" in w for w in tr.meta["warnings"])
+
+
+def test_time_mapped_in_ms_and_logs_sampled_up_to_10_s_are_not_warned_about(tmp_path):
+    (tmp_path / "ms.columns.yaml").write_text("time_s: {column: time_s, unit: ms}\n")
+    tr = read_trial(write(tmp_path, _moving(time_scale=1000.0), "ms.csv"))
+    assert tr.meta["warnings"] == [] and tr.meta["dt_median_s"] == 1.0
+    for dt in (0.01, 0.1, 1.0, 10.0, 60.0):
+        tr = read_trial(write(tmp_path, _moving(dt=dt), f"dt{dt}.csv"))
+        assert not any("interval between samples" in w for w in tr.meta["warnings"]), dt
+
+
+def test_a_mapped_unit_that_still_gives_100_s_intervals_is_questioned(tmp_path):
+    (tmp_path / "m.columns.yaml").write_text("time_s: {column: time_s, unit: min}\n")
+    tr = read_trial(write(tmp_path, _moving(dt=2.0), "m.csv"))      # 2 "min" = 120 s
+    hit = [w for w in tr.meta["warnings"] if "interval between samples" in w]
+    assert hit == ["time_s (column 'time_s', unit min): the median interval between samples is "
+                   "120 s, not the 0.01 to 10 s of a manoeuvring log: check the unit in the "
+                   "column map"]
+
+
+@pytest.mark.parametrize("log", sorted(p.relative_to(ROOT).as_posix()
+                                       for p in (ROOT / "trials").glob("*/*.csv")))
+def test_no_bundled_log_is_taken_for_milliseconds(log):
+    tr = read_trial(ROOT / log)
+    assert not any("interval between samples" in w or "time in ms" in w
+                   for w in tr.meta["warnings"])

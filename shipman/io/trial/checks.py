@@ -5,8 +5,9 @@ one line each, naming the column and what to change in the column map:
 
 * time gaps: an interval longer than ``GAP_FACTOR`` (3) x the median;
 * both ``rps`` and ``rpm`` given and disagreeing by more than 2 %;
-* units: a rudder angle within ±0.7 "deg" or a heading within ±2π "deg" while
-  varying (radians?), a heading beyond 2π "rad" (degrees?), a propeller speed
+* units: a median sampling interval of ``COARSE_DT_S`` (100 s) or more (time in
+  milliseconds?), a rudder angle within ±0.7 "deg" or a heading within ±2π "deg"
+  while varying (radians?), a heading beyond 2π "rad" (degrees?), a propeller speed
   beyond 100 rev/s or an rpm column below 5 rpm, speeds beyond 30 m/s;
 * position jumps: an implied speed between consecutive *new* fixes above
   max(``JUMP_FACTOR`` (5) x median, ``JUMP_FLOOR_MPS`` (1 m/s)) (a GNSS
@@ -16,7 +17,13 @@ one line each, naming the column and what to change in the column map:
 * consistency between channels over ~5-s windows: the yaw rate against the
   heading rate (sign, unit), the track direction against the heading (frame or
   heading offset), ``sog``/``u`` against the track speed (knots?; beyond a factor
-  ``SPEED_RATIO_LIMIT`` (3) either way: positions in km or ft?).
+  ``SPEED_RATIO_LIMIT`` (3) either way: positions in km or ft, or time in ms?).
+
+The interval limit: manoeuvring logs are sampled every 0.01 to 10 s (the bundled logs
+every 0.1 to 5 s, the FRT-DS-ESSO model tests at 10 Hz; docs/trial-logs.md,
+"Checks"); a turning circle, a few minutes long, would have a handful of samples at
+100 s, while a 10-Hz (or slower) log whose time is in milliseconds has intervals of
+100 or more.
 """
 
 from __future__ import annotations
@@ -37,6 +44,7 @@ JUMP_FLOOR_MPS = 1.0
 HEADING_JUMP_FACTOR = 10.0
 HEADING_JUMP_FLOOR_DEGPS = 10.0
 SPEED_RATIO_LIMIT = 3.0
+COARSE_DT_S = 100.0
 
 
 def plausibility(t, x, y, psi, conv: dict, values: dict, used: dict, channels: dict,
@@ -62,7 +70,7 @@ def plausibility(t, x, y, psi, conv: dict, values: dict, used: dict, channels: d
         ok = ~np.isnan(other)
         if ok.any() and np.max(np.abs(other[ok] - n[ok])) > 0.02 * max(np.max(np.abs(n)), 1e-9):
             warnings.append("both rps and rpm given and they disagree by more than 2 %: used rps")
-    warnings += unit_warnings(used, values, conv)
+    warnings += unit_warnings(used, values, conv, t)
     pos_jumps, repeated = position_jumps(t, x, y, rownum)
     if pos_jumps:
         warnings.append(f"{len(pos_jumps)} position jump(s) (GNSS glitch?) with implied speed > "
@@ -93,11 +101,22 @@ def _windowed_rate(a: np.ndarray, t: np.ndarray, h: int) -> np.ndarray:
     return (a[h:] - a[:-h]) / (t[h:] - t[:-h])
 
 
-def unit_warnings(used: dict, values: dict, conv: dict) -> list[str]:
+def unit_warnings(used: dict, values: dict, conv: dict, t) -> list[str]:
+    """The unit checks of the module docstring; ``t`` [s] the time as read (at least
+    two samples)."""
     out = []
 
     def label(c):
         return f"{c} (column {used[c]['column']!r}, unit {used[c]['unit']})"
+
+    med_dt = float(np.median(np.diff(t)))
+    if med_dt >= COARSE_DT_S:
+        unit = used["time_s"]["unit"]
+        todo = ("it looks like milliseconds; set unit: ms in the column map" if unit == "s"
+                else "check the timestamps" if unit == "datetime"
+                else "check the unit in the column map")
+        out.append(f"{label('time_s')}: the median interval between samples is {med_dt:.4g} s, "
+                   f"not the 0.01 to 10 s of a manoeuvring log: {todo}")
 
     if "rudder_deg" in conv:
         d = conv["rudder_deg"]
@@ -215,6 +234,7 @@ def consistency_warnings(t, x, y, psi, channels, used) -> list[str]:
                                f"looks like m/s, not knots; set unit: m/s")
                 elif not 1.0 / SPEED_RATIO_LIMIT < ratio < SPEED_RATIO_LIMIT:
                     out.append(f"{canon} (column {col!r}) is {ratio:.3g} x the track speed: "
-                               f"the positions or this speed are in another unit (positions in "
-                               f"km or ft?); set the unit in the column map")
+                               f"the positions, the time or this speed are in another unit "
+                               f"(positions in km or ft? time in ms?); set the unit in the "
+                               f"column map")
     return out
