@@ -14,14 +14,19 @@ table (verdict and estimate against the truth) and the share right per effect.
 
 A case is right when the verdict is the truth's and each estimated value is within
 :data:`TOLERANCE` or four of its standard errors.  Measured with ``--cases 40 --seed 0``
-(2 min 12 s on two cores): 37 of 40 right -- none 8 of 9 (a rudder bias claimed on the
-7-m model where an unfitted coefficient was changed), current 10 of 10, wind 9 of 10
+(2 min 56 s on two cores): 37 of 40 right -- none 8 of 9 (an unlogged wind claimed on
+the 7-m model where an unfitted coefficient was changed), current 10 of 10, wind 9 of 10
 (waves named for a 1.75 m/s wind on the 7-m model that the coefficients nearly
 absorb), shallow water 3 of 4 (h/T 1.58 for 1.51, eleven standard errors off, with the
-changed Y_v not fitted), rudder bias 7 of 7.  Before the probes of the screening
-(docs/diagnosis.md: a ladder of depths, winds from eight directions), 29 of 40: wind 4
-of 10, shallow water 0 of 4 (a position offset or a current claimed instead, once making
-the RMSD worse).
+changed Y_v not fitted), rudder bias 7 of 7.  With ``--seed 1`` (3 min 47 s): 36 of 40
+-- a rudder bias of 1.81 deg found at 2.07 (the changed N_r not fitted), a 2.1 m/s wind on
+the 7-m model from 087 for 100 deg, a 13 m/s wind on the KVLCC2 that the coefficients
+absorb to 1.5 times the GNSS noise (none named), a current's set 9 deg off.  Before the
+probes of the screening (docs/diagnosis.md: a ladder of depths, winds from eight
+directions), seed 0 had 29 of 40 right: wind 4 of 10, shallow water 0 of 4 (a position
+offset or a current claimed instead, once making the RMSD worse); before the race ran its
+candidates to convergence (it chose after 8 iterations), seed 1 had 34 of 40 (a rudder
+bias twice named as wind and current, a wind as waves and current).
 """
 
 from __future__ import annotations

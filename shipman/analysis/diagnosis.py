@@ -73,7 +73,6 @@ MAX_EFFECTS = 3
 LATER_ROUND_FACTOR = 2.0    # predicted dBIC an added effect needs, in units of MIN_DELTA_BIC
 COEFFICIENT_ITERATIONS = 3  # coefficients-only iterations before outliers and the screening
 SCREEN_FRACTION = 0.1       # fit candidates predicted to do at least this share of the best
-SCREEN_ITERATIONS = 8       # lock-step iterations of the candidates before the winner is refined
 FAR_START_ITERATIONS = 3    # iterations a race task from the ship file's coefficients runs unpruned
 #: an effect is claimed only when its robust Wald statistic exceeds the chi-square
 #: quantile at this level (k = its parameter count)
@@ -245,9 +244,9 @@ class Diagnosis:
 class _Race:
     """The candidates of one round against the current model, in the same simulations."""
 
-    def __init__(self, union, m, loss, progress, n_trials):
+    def __init__(self, union, m, loss, progress, n_trials, max_iterations):
         self.union, self.m, self.loss, self.progress = union, m, loss, progress
-        self.n_trials = n_trials
+        self.n_trials, self.max_iterations = n_trials, max_iterations
 
     def k(self, c) -> int:
         return len(c.names) * (self.n_trials if c.per_trial else 1)
@@ -257,7 +256,13 @@ class _Race:
         model's) from each start; returns the best task per candidate's name.
         ``starts``: ``(x, evaluation, J)`` with the full Jacobian of the union at x;
         ``probed``: by candidate name, one more start (its best probe, :func:`_screen`:
-        ``(x, chi-square drop)``)."""
+        ``(x, chi-square drop)``).
+
+        Every task runs until it converges, reaches the iteration limit or is pruned:
+        a winner chosen after a few iterations is the candidate that converges fastest,
+        not the one that fits best (a rudder bias on a KVLCC2 zigzag, at chi-square
+        21400 after 8 iterations, lost to an unlogged wind; run on, it converges to 4750,
+        where the wind's best is 10300)."""
         union = self.union
         tasks, owner, far = [], {}, {}
         for c in cands:
@@ -265,13 +270,14 @@ class _Race:
                             int)
             if c.name in (probed or {}):
                 # evaluated with its Jacobian in the race's first simulation
-                t = Task(probed[c.name][0], cols, label=c.name, max_iterations=SCREEN_ITERATIONS)
+                t = Task(probed[c.name][0], cols, label=c.name,
+                         max_iterations=self.max_iterations)
                 tasks.append(t)
                 owner[id(t)], far[id(t)] = c, True
             for j, (x, ev, J) in enumerate(starts):
                 full = ev.__class__(x=x, r=ev.r, J=J[:, cols], columns=cols, trials=ev.trials,
                                     states=ev.states)
-                t = Task(x, cols, label=c.name, max_iterations=SCREEN_ITERATIONS,
+                t = Task(x, cols, label=c.name, max_iterations=self.max_iterations,
                          evaluation=full, initial=full, cost=robust_cost(ev.r, self.loss))
                 tasks.append(t)
                 owner[id(t)] = c
@@ -375,7 +381,7 @@ def diagnose(problem: FitProblem, initial=None, loss="linear", max_iterations=50
     union = p0.with_effects([c.block() for c in cands])
     m = p0.n_data
     n0 = p0.x_init.size
-    race = _Race(union, m, loss, progress, len(p0.data))
+    race = _Race(union, m, loss, progress, len(p0.data), max_iterations)
     base_cols = np.array([union.names.index(nm) for nm in p0.names], int)
     model = Task(union.embed(coef.evaluation.x, p0), base_cols, label="coefficients only",
                  evaluation=union.relabel(coef.evaluation, p0),

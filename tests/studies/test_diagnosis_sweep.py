@@ -36,3 +36,14 @@ def test_winds_and_shallow_water_the_screening_once_missed_are_named(study):
     rows = study.sweep([2, 7, 8], workers=1)
     for r in rows:
         assert r["verdict"] == r["truth"] and r["value_ok"], r
+
+
+@pytest.mark.slow
+def test_the_best_fitting_candidate_wins_not_the_fastest(study):
+    """Cases of seed 1 that a race stopped after 8 iterations got wrong: a rudder bias on
+    the Esso 190k's zigzag 10/10 (wind+current named), an unlogged wind on the particulars-
+    only Esso Osaka's 20-deg turn (waves+current).  Each was behind after 8 iterations and
+    ahead once converged."""
+    rows = study.sweep([22, 34], seed=1, workers=1)
+    for r in rows:
+        assert r["verdict"] == r["truth"] and r["value_ok"], r
