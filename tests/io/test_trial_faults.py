@@ -1,6 +1,7 @@
 """Trial logs the fuzz run found mishandled: ragged rows, ambiguous headers, a YAML file
 given as the log, time in milliseconds, ignored columns."""
 
+import json
 import subprocess
 import sys
 
@@ -226,3 +227,38 @@ def test_no_bundled_log_is_taken_for_milliseconds(log):
     tr = read_trial(ROOT / log)
     assert not any("interval between samples" in w or "time in ms" in w
                    for w in tr.meta["warnings"])
+
+
+# ---------------------------------------------------------------------------
+# columns no contract column uses are listed with the log's warnings
+# ---------------------------------------------------------------------------
+
+def test_ignored_columns_are_listed_in_the_warnings(tmp_path):
+    tr = read_trial(write(tmp_path, [HEADER + ",operator,temp_C"]
+                          + [r + ",bob,12.5" for r in ROWS]))
+    assert tr.meta["ignored_columns"] == ["operator", "temp_C"]
+    assert tr.meta["warnings"] == ["2 column(s) kept but not used: operator, temp_C"]
+    assert list(tr.extra["operator"]) == ["bob"] * 4
+
+
+def test_a_contract_name_without_its_unit_is_pointed_at(tmp_path):
+    tr = read_trial(write(tmp_path, [HEADER + ",SOG,roll_deg"] + [r + ",5,0" for r in ROWS]))
+    assert "sog" not in tr.channels
+    assert tr.meta["warnings"] == ["2 column(s) kept but not used: SOG (perhaps sog_mps? rename "
+                                   "it or map it in a column map), roll_deg"]
+
+
+def test_a_log_without_other_columns_has_no_such_warning(tmp_path):
+    assert read_trial(write(tmp_path, [HEADER] + ROWS)).meta["warnings"] == []
+
+
+def test_cli_replay_summary_lists_the_ignored_columns(tmp_path):
+    lines = _moving(n=60, speed=8.0)
+    write(tmp_path, [lines[0] + ",operator"] + [r + ",bob" for r in lines[1:]])
+    p = subprocess.run([sys.executable, "-m", "shipman", "simulate",
+                        str(ROOT / "ships" / "esso_190k.yaml"), "--trial", "run.csv", "--out", "o"],
+                       cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert "1 column(s) kept but not used: operator" in summary["trial"]["warnings"]
+    assert "kept but not used: operator" in (tmp_path / "o" / "summary.md").read_text()

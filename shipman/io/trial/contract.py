@@ -22,8 +22,8 @@ Optional: ``u_mps``, ``v_mps`` [m/s] (body surge, sway positive to starboard),
 ``cog_deg``, ``stw_mps``, ``wind_speed_mps``, ``wind_from_deg`` (true wind, the
 direction it comes *from*, clockwise from north), ``wind_rel_speed_mps``,
 ``wind_rel_deg`` (relative wind angle it comes from: 0 = on the bow, positive
-to starboard), ``depth_m``.  Other columns are kept (``Trial.extra``) and listed in
-``meta['ignored_columns']``.
+to starboard), ``depth_m``.  Other columns are kept (``Trial.extra``), listed in
+``meta['ignored_columns']`` and named in a warning.
 
 Row numbers in messages are the line numbers a spreadsheet shows: the header is
 line 1 (or ``skip_rows + 1``), the first data row line 2 (:func:`rows_text`).
