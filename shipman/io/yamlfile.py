@@ -1,7 +1,8 @@
 """Reading YAML input files with one-line errors (ship files, column maps, studies).
 
 Every YAML input goes through :func:`load_yaml` and its loader :class:`InputLoader`,
-PyYAML's safe loader with two changes (docs/ship-file.md, "YAML"):
+PyYAML's safe loader with two changes (docs/ship-file.md, "Validation and unknown
+keys"):
 
 * a key given twice in one mapping is an error naming the key and both lines
   (plain PyYAML keeps the last silently);
