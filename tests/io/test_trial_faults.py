@@ -83,6 +83,14 @@ def test_a_long_first_row_does_not_shift_the_columns(tmp_path):
                                   "(or check the delimiter)")
 
 
+def test_a_quoted_delimiter_is_part_of_its_field(tmp_path):
+    tr = read_trial(write(tmp_path, [HEADER + ",note"] + [r + ',"a, b"' for r in ROWS]))
+    assert list(tr.extra["note"]) == ["a, b"] * 4
+    with pytest.raises(InputError, match=r"row 3: has 6 fields, the header has 7"):
+        read_trial(write(tmp_path, [HEADER + ",note", ROWS[0] + ',"a, b"', "1,5,0.5,10,0,80"]
+                         + [r + ',"a, b"' for r in ROWS[2:]], "b.csv"))
+
+
 def test_a_short_row_in_a_whitespace_delimited_log(tmp_path):
     lines = [line.replace(",", "  ") for line in [HEADER] + ROWS]
     (tmp_path / "w.columns.yaml").write_text("delimiter: whitespace\n")

@@ -347,6 +347,9 @@ def _field_count_check(body: str, hdr_i: int, headers: list[str], delim: str, sr
     (a header's trailing delimiter makes an unnamed last column that rows may omit);
     fields beyond the header must be empty (a trailing delimiter on the data rows).
     Returns the largest number of fields in a line (header included)."""
+    if delim != "whitespace" and '"' not in body and {
+            line.count(delim) for line in body.split("\n") if line} <= {len(headers) - 1}:
+        return len(headers)               # no quoting and every line as wide as the header
     if delim == "whitespace":
         records = (line.split() for line in body.split("\n")[:-1])
     else:
