@@ -337,6 +337,7 @@ def identify_to_run(ship_path, trial_paths, params="auto", method="batch-lm", ob
         "ship": {"name": ship.name, "model": ship.model, "file": str(ship_path)},
         "trials": [{"file": t.path, "name": t.name, "samples": int(t.time.size),
                     "rmsd_initial": ri, "rmsd_coefficients_only": rc, "rmsd_final": rf,
+                    "ignored_columns": t.meta.get("ignored_columns", []),
                     "warnings": t.meta.get("warnings", [])}
                    for t, ri, rc, rf in zip(trials, res.rmsd_initial, res.rmsd_final,
                                             final_res.rmsd_final)],

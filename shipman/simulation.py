@@ -146,6 +146,7 @@ def replay_summary(ship, trial, rep, recognised, measured, simulated, ship_path=
                   "duration_s": float(trial.time[-1] - trial.time[0]),
                   "sample_rate_hz": trial.meta.get("sample_rate_hz"),
                   "declared": trial.meta.get("declared", {}),
+                  "ignored_columns": trial.meta.get("ignored_columns", []),
                   "warnings": trial.meta.get("warnings", [])},
         "manoeuvre": recognised,
         "initial_state": init,

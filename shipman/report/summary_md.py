@@ -264,6 +264,9 @@ def replay_markdown(summary: dict) -> str:
         parts += [f"**The replay diverged at t = {f['t_s']:.1f} s: {f['reason']}.**", ""]
     if tr.get("warnings"):
         parts += ["## Log warnings", ""] + [f"- {w}" for w in tr["warnings"]] + [""]
+    if tr.get("ignored_columns"):
+        parts += ["Columns of the log kept but not used: "
+                  + ", ".join(f"`{c}`" for c in tr["ignored_columns"]) + ".", ""]
     return "\n".join(parts)
 
 

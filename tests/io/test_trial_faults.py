@@ -238,26 +238,28 @@ def test_no_bundled_log_is_taken_for_milliseconds(log):
 
 
 # ---------------------------------------------------------------------------
-# columns no contract column uses are listed with the log's warnings
+# columns no contract column uses are listed; a contract name without its unit warns
 # ---------------------------------------------------------------------------
 
-def test_ignored_columns_are_listed_in_the_warnings(tmp_path):
+def test_ignored_columns_are_listed_not_warned_about(tmp_path):
     tr = read_trial(write(tmp_path, [HEADER + ",operator,temp_C"]
                           + [r + ",bob,12.5" for r in ROWS]))
     assert tr.meta["ignored_columns"] == ["operator", "temp_C"]
-    assert tr.meta["warnings"] == ["2 column(s) kept but not used: operator, temp_C"]
+    assert tr.meta["warnings"] == []
     assert list(tr.extra["operator"]) == ["bob"] * 4
 
 
 def test_a_contract_name_without_its_unit_is_pointed_at(tmp_path):
     tr = read_trial(write(tmp_path, [HEADER + ",SOG,roll_deg"] + [r + ",5,0" for r in ROWS]))
     assert "sog" not in tr.channels
-    assert tr.meta["warnings"] == ["2 column(s) kept but not used: SOG (perhaps sog_mps? rename "
-                                   "it or map it in a column map), roll_deg"]
+    assert tr.meta["ignored_columns"] == ["SOG", "roll_deg"]
+    assert tr.meta["warnings"] == ["column 'SOG' is kept but not used: perhaps sog_mps? rename "
+                                   "it or map it in a column map"]
 
 
 def test_a_log_without_other_columns_has_no_such_warning(tmp_path):
-    assert read_trial(write(tmp_path, [HEADER] + ROWS)).meta["warnings"] == []
+    tr = read_trial(write(tmp_path, [HEADER] + ROWS))
+    assert tr.meta["warnings"] == [] and tr.meta["ignored_columns"] == []
 
 
 def test_cli_replay_summary_lists_the_ignored_columns(tmp_path):
@@ -268,5 +270,6 @@ def test_cli_replay_summary_lists_the_ignored_columns(tmp_path):
                        cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
-    assert "1 column(s) kept but not used: operator" in summary["trial"]["warnings"]
-    assert "kept but not used: operator" in (tmp_path / "o" / "summary.md").read_text()
+    assert summary["trial"]["ignored_columns"] == ["operator"]
+    assert summary["trial"]["warnings"] == []
+    assert "kept but not used: `operator`" in (tmp_path / "o" / "summary.md").read_text()

@@ -23,7 +23,8 @@ Optional: ``u_mps``, ``v_mps`` [m/s] (body surge, sway positive to starboard),
 direction it comes *from*, clockwise from north), ``wind_rel_speed_mps``,
 ``wind_rel_deg`` (relative wind angle it comes from: 0 = on the bow, positive
 to starboard), ``depth_m``.  Other columns are kept (``Trial.extra``), listed in
-``meta['ignored_columns']`` and named in a warning.
+``meta['ignored_columns']`` (with the trial in ``summary.json``); one whose name is a
+contract column's without its unit (``sog``) is named in a warning.
 
 Row numbers in messages are the line numbers a spreadsheet shows: the header is
 line 1 (or ``skip_rows + 1``), the first data row line 2 (:func:`rows_text`).

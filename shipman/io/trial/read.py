@@ -117,8 +117,8 @@ def read_trial(path, columns: str | Path | Mapping | None = None) -> Trial:
 
     Notes
     -----
-    Warnings (``meta['warnings']``, never errors, see :mod:`.checks`): columns kept
-    but not used, time gaps
+    Warnings (``meta['warnings']``, never errors, see :mod:`.checks`): a column kept
+    but not used whose name is a contract column's without its unit, time gaps
     (dt > 3 × median), position jumps (implied speed between consecutive *new*
     fixes > max(5 × median, 1 m/s)), heading jumps (> max(10 × median rate, 10
     deg/s)), channels that look like the wrong unit (rudder within ±0.7 "deg" →
@@ -155,8 +155,7 @@ def read_trial(path, columns: str | Path | Mapping | None = None) -> Trial:
     found = plausibility(t, x, y, psi, conv, values, cols.used, channels, table.rownum)
     warnings += found.pop("warnings")
     extra, ignored = _extra_columns(table, cols.used, opts["decimal"])
-    if ignored:
-        warnings.append(_ignored_note(ignored, cols.used))
+    warnings += _misnamed(ignored, cols.used)
     meta = _meta(path, table, cols, cmap, t, found, channels, missing_values, ignored, warnings)
     if origin is not None:
         meta["origin"] = origin
@@ -736,17 +735,19 @@ def _extra_columns(table: _Table, used: dict, decimal: str) -> tuple[dict, list[
     return extra, ignored
 
 
-def _ignored_note(ignored: list[str], used: dict) -> str:
-    """The warning naming the columns no contract column uses (docs/trial-logs.md, "The
-    contract"), with the unused contract column a header may have meant by its name
-    without the unit (``sog`` for ``sog_mps``)."""
+def _misnamed(ignored: list[str], used: dict) -> list[str]:
+    """A warning for each column no contract column uses whose name is a contract
+    column's without its unit (``sog`` for ``sog_mps``): likely meant as that column
+    (docs/trial-logs.md, "The contract").  Other such columns are only listed
+    (``meta['ignored_columns']``): shipman's own ``trial.csv`` carries ``roll_deg``."""
     stems = {c.rsplit("_", 1)[0]: c for c in CANONICAL if "_" in c and c not in used}
-    named = []
+    out = []
     for h in ignored:
         canon = stems.get(re.sub(r"\s+", "_", h.strip().lower()))
-        named.append(f"{h} (perhaps {canon}? rename it or map it in a column map)" if canon
-                     else h)
-    return f"{len(ignored)} column(s) kept but not used: " + ", ".join(named)
+        if canon:
+            out.append(f"column {h!r} is kept but not used: perhaps {canon}? rename it or "
+                       f"map it in a column map")
+    return out
 
 
 def _meta(path: Path, table: _Table, cols: _Columns, cmap: dict, t: np.ndarray, found: dict,
