@@ -30,7 +30,7 @@ def test_a_key_given_twice_is_an_error_naming_it_and_both_lines(tmp_path, text, 
         _load(tmp_path, text)
     msg = str(err.value)
     assert "\n" not in msg and "f.yaml" in msg
-    assert f"line {line}: key " in msg and f"given twice" in msg and f"first at line {first}" in msg
+    assert f"line {line}: key " in msg and "given twice" in msg and f"first at line {first}" in msg
 
 
 def test_the_same_key_in_different_mappings_and_merge_overrides_are_fine(tmp_path):
