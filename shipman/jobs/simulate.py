@@ -55,7 +55,7 @@ class SimulateOptions(JobOptions):
     noise: str | None = option(None, "--noise", "Sensor noise for --as-trial, e.g. "
                                "gps=1.0,heading=0.1,rudder=0.1.", "noise")
     seed: int | None = option(None, "--seed", "Seed of the --noise generator (a study: from its "
-                              "seed).", "count", study=False)
+                              "seed).", "seed", study=False)
     sample_dt: float | None = option(None, "--sample-dt", "Sampling interval of the --as-trial log "
                                      "[s].", "positive")
     check_imo: bool = option(False, "--check-imo", "Exit 1 if an IMO MSC.137(76) criterion fails.",

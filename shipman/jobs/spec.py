@@ -13,7 +13,7 @@ fields are made with :func:`option`.  From it come
 
 Kinds: a tuple of choices, or one of ``"real"`` (a finite number),
 ``"positive"`` (> 0), ``"fraction"`` (in (0, 1)), ``"count"`` (whole number
->= 1), ``"bool"``, ``"text"`` (a flag's text, ``0.5@070``), ``"params"``
+>= 1), ``"seed"`` (whole number >= 0, a random generator's seed), ``"bool"``, ``"text"`` (a flag's text, ``0.5@070``), ``"params"``
 (``auto`` or coefficient names), ``"sigma"`` / ``"noise"`` (``key=value,...``)
 and ``"path"``.  A study file's values are checked against them by
 :func:`shipman.study.config.check_option`.
@@ -55,7 +55,7 @@ class Spec:
     def python_type(self):
         if self.kind == "bool":
             return bool
-        if self.kind == "count":
+        if self.kind in ("count", "seed"):
             return int
         if self.kind in ("real", "positive", "fraction"):
             return float

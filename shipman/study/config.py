@@ -164,9 +164,10 @@ def check_value(kind, value, path: str, problems: list[str]):
             problems.append(f"{path}: must be in (0, 1), got {value!r}")
             return None
         return v
-    if kind == "count":
-        if not isinstance(value, int) or isinstance(value, bool) or value < 1:
-            problems.append(f"{path}: must be a whole number >= 1, got {value!r}")
+    if kind in ("count", "seed"):
+        low = 1 if kind == "count" else 0
+        if not isinstance(value, int) or isinstance(value, bool) or value < low:
+            problems.append(f"{path}: must be a whole number >= {low}, got {value!r}")
             return None
         return value
     if kind == "text":
@@ -371,10 +372,8 @@ def study_from_dict(data: Any, base=".", source: str | None = None, command: str
     if group not in GROUPS:
         problems.append(f"group: {group!r} is not one of {', '.join(GROUPS)}")
         group = "joint"
-    seed = data.get("seed", 0)
-    if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
-        problems.append(f"seed: must be a whole number >= 0, got {seed!r}")
-        seed = 0
+    seed = check_value("seed", data.get("seed", 0), "seed", problems)
+    seed = 0 if seed is None else seed
 
     opts = _check_options(command, data.get("options"), "options", problems)
     over = _check_options(command, dict(overrides or {}), "command line", problems)

@@ -28,7 +28,7 @@ def run_cli(*args):
 CASES = [
     # --seed seeds numpy's generator, which takes no negative number (was a traceback)
     (["simulate", TANKER, "--as-trial", "--noise", "gps=1", "--seed", "-1", "--duration", "30"],
-     "--seed: must be a whole number >= 1, got -1"),
+     "--seed: must be a whole number >= 0, got -1"),
     (["identify", TANKER, TRIAL, "--max-iterations", "-5", "--quiet"],
      "--max-iterations: must be a whole number >= 1, got -5"),
     (["identify", TANKER, TRIAL, "--max-iterations", "0", "--quiet"],
@@ -78,6 +78,7 @@ def test_checked_normalises_and_checks_a_flag_two_classes_share_once():
         checked((SimulateOptions, ReplayOptions), {"depth_m": float("inf")})
     assert e.value.problems == ["--depth: expected a finite number, got inf"]
     assert checked((IdentifyOptions,), {"params": ",,Yuv,,"})["params"] == "Yuv"
+    assert checked((SimulateOptions,), {"seed": 0})["seed"] == 0     # numpy's seeds start at 0
     # the defaults pass
     for cls in (IdentifyOptions, DiagnoseOptions, SimulateOptions, ReplayOptions):
         assert checked((cls,), cls.defaults()) == cls.defaults()
