@@ -53,7 +53,7 @@ import numpy as np
 
 from ..environment import Environment
 from ..environment.current import Current, LinearCurrent
-from ..environment.waves import Waves, parse_waves_mapping, period_from_wavelength
+from ..environment.waves import BREAKING_STEEPNESS, Waves, parse_waves_mapping, period_from_wavelength
 from ..environment.wind import MemberWind, Wind
 from ..errors import InputError
 from ..kinematics import body_to_earth, water_velocity
@@ -406,7 +406,7 @@ def _waves_plausible(p):
     """Why regular waves of this height and length are implausible, or None: steeper
     than the Stokes limit H / lambda = 1/7 they break; the drift model applies for
     0.3 L < lambda < 2.5 L."""
-    if p["height_m"] > p["wavelength_m"] / 7.0:
+    if p["height_m"] > BREAKING_STEEPNESS * p["wavelength_m"]:
         return (f"waves {p['height_m']:.3g} m high and {p['wavelength_m']:.3g} m long "
                 f"would break (H / lambda > 1/7)")
     if not 0.3 <= p["wavelength_over_L"] <= 2.5:
