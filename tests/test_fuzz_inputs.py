@@ -335,12 +335,20 @@ def test_absurd_but_valid_values_give_correct_answers(tmp_path):
     # time in the far future (large offsets) keeps the differences exact enough
     h = _log(tmp_path, name="h.csv", time_s=lambda t: 1.7e9 + t)
     assert np.allclose(np.diff(read_trial(h).time), 1.0)
-    # a ship of 1 km and one of 1 cm load (units are the file's business), a zero-length one not
+    # the model scaled to a ship of 1 km and to one of 1 cm loads (size is never refused,
+    # only proportions no ship has), a zero-length one not
     d = yaml.safe_load(MODEL.read_text())
     for L in (1000.0, 0.01):
         d2 = copy.deepcopy(d)
-        d2["particulars"]["Lpp_m"] = L
-        ship_from_dict(d2)
+        f = L / d["particulars"]["Lpp_m"]
+        for k, v in d["particulars"].items():
+            if k.endswith("_m"):
+                d2["particulars"][k] = v * f
+            elif k.endswith("_m2"):
+                d2["particulars"][k] = v * f ** 2
+            elif k == "mass_kg":
+                d2["particulars"][k] = v * f ** 3
+        assert ship_from_dict(d2).L == pytest.approx(L)
     d2 = copy.deepcopy(d)
     d2["particulars"]["Lpp_m"] = 0
     with pytest.raises(InputError, match="particulars.Lpp_m: must be > 0"):

@@ -117,7 +117,11 @@ def test_particulars_whose_estimates_are_beyond_any_ship_are_refused():
     particulars named, instead of a ship whose written file would not read back."""
     from shipman.errors import InputError
     data = yaml.safe_load((SHIPS / "esso_osaka_model.yaml").read_text())
-    data["particulars"]["T_m"] = 1.8632141068234728e-128
+    # the hull, its mass, propeller and rudder shrunk alike in depth: proportions a ship
+    # has (a propeller twice the draught, say, is refused before any estimate)
+    f = 1.8632141068234728e-128 / data["particulars"]["T_m"]
+    for k in ("T_m", "mass_kg", "D_P_m", "H_R_m", "A_R_m2"):
+        data["particulars"][k] *= f
     with pytest.raises(InputError) as err:
         ship_from_dict(data)
     assert any(p.startswith("particulars: estimating") and "beyond any ship" in p
