@@ -33,6 +33,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..initial_state import SIGMA_FLOOR, noise_sigma
+from ..io.ship import COEFFICIENT_RANGES
 from ..models import get_model
 from ..replay import (check_depth, declared_depth, initial_state, measured_speed,
                       replay_dt, replay_members, rms_of, sample_errors)
@@ -244,7 +245,7 @@ class FitProblem:
         for c, v, s in zip(self.coefficients, self.theta0, self.cscale):
             names.append(c)
             scale.append(s)
-            a, b = physical_bounds(c, v)
+            a, b = physical_bounds(c, v, self.ship.model)
             lo.append(a)
             hi.append(b)
             x0.append(v)
@@ -570,17 +571,20 @@ def _coef_scale(v, all_values) -> float:
     return abs(v) if v != 0 else 0.1 * typical
 
 
-def physical_bounds(name: str, value: float) -> tuple[float, float]:
-    """Bounds that keep a coefficient's sign (a damping must not become a drive).
+def physical_bounds(name: str, value: float, model: str | None = None) -> tuple[float, float]:
+    """Bounds that keep a coefficient's sign (a damping must not become a drive), and
+    within the physical range a ship file of ``model`` may hold
+    (:data:`shipman.io.ship.COEFFICIENT_RANGES`: a wake fraction below 1, say), so
+    that an identified ship file always loads.
 
     Inertia terms (m11, m22, m33 and the MMG masses) must stay positive.
-    Coefficients whose reference value is zero are free.
+    Coefficients whose reference value is zero are free of the sign bound.
     """
-    if value > 0:
-        return 0.0, np.inf
-    if value < 0:
-        return -np.inf, 0.0
-    return -np.inf, np.inf
+    lo, hi = (0.0, np.inf) if value > 0 else (-np.inf, 0.0) if value < 0 else (-np.inf, np.inf)
+    rng = COEFFICIENT_RANGES.get(model, {}).get(name)
+    if rng is not None:        # open ranges: the nearest values inside
+        lo, hi = max(lo, np.nextafter(rng[0], 0.0)), min(hi, np.nextafter(rng[1], 0.0))
+    return lo, hi
 
 
 def aggregate_rmsd(rows: list[dict]) -> dict:

@@ -139,9 +139,10 @@ def identify_warnings(summary: dict) -> list[str]:
 
 
 def bound_value(c: dict) -> float | None:
-    """The bound an at-bound coefficient sits at.  Coefficients are bounded only by
-    their sign (:func:`shipman.analysis.problem.physical_bounds`), so it is 0; a
-    value clearly off zero (a bound of another kind) is shown as it is."""
+    """The bound an at-bound coefficient sits at.  Coefficients are bounded by
+    their sign (:func:`shipman.analysis.problem.physical_bounds`), mostly at 0; a
+    value clearly off zero (the end of a physical range: a wake fraction near 1) is shown
+    as it is."""
     v, ini = c.get("identified"), c.get("initial")
     if not isinstance(v, (int, float)) or not math.isfinite(v):
         return 0.0
