@@ -284,6 +284,8 @@ def replay_terminal(summary: dict) -> str:
              f"  RMSD speed     {fmt_cell(r.get('speed_mps'), 3):>10} m/s"]
     for f in summary.get("failures", []):
         lines.append(f"DIVERGED at t = {f['t_s']:.1f} s: {f['reason']}")
+    for w in summary["trial"].get("warnings") or []:     # as identify prints a log's
+        lines.append(f"  warning: {w}")
     return "\n".join(lines)
 
 

@@ -107,3 +107,8 @@ def test_a_log_that_looks_wrong_is_warned_about_where_the_user_looks(exported, t
     assert warned and "radians" in warned[0] and warned[0].startswith("  warning: radians:")
     md = (out / "summary.md").read_text()
     assert "radians: heading_deg" in md.split("## Warnings")[1]
+    # and a replay of the same log says so on the terminal too
+    p = run_cli("simulate", TANKER, "--trial", log, "--out", tmp_path / "replay")
+    assert p.returncode == 0, p.stderr
+    warned = [ln for ln in p.stdout.splitlines() if ln.startswith("  warning:")]
+    assert warned and "heading_deg" in warned[0]
