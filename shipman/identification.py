@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -50,6 +51,13 @@ def parse_sigma(text):
 def load_inputs(ship_path, trial_paths, columns=None):
     if not trial_paths:
         raise InputError("give at least one trial log (CSV)")
+    seen = set()
+    for p in trial_paths:
+        key = Path(p).resolve()
+        if key in seen:
+            raise InputError(f"{p}: the same trial log is given twice; give each log once "
+                             f"(twice would double its weight in the fit)")
+        seen.add(key)
     ship = load_ship(ship_path)
     trials = [read_trial(p, columns=columns) for p in trial_paths]
     names = [t.name for t in trials]

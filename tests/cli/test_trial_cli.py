@@ -91,6 +91,15 @@ def test_missing_log(tmp_path):
     assert p.returncode == 2 and "nope.csv" in p.stderr
 
 
+def test_the_same_log_twice_is_refused(exported, tmp_path):
+    """Given twice (a shell glob and its file), a log would count double in the fit."""
+    out = tmp_path / "id"
+    p = run_cli("identify", TANKER, exported, Path(exported).parent / ".." / Path(exported).parent.name
+                / Path(exported).name, "--params", "Nccd", "--quiet", "--out", out)
+    assert p.returncode == 2 and "given twice" in p.stderr and len(p.stderr.splitlines()) == 1
+    assert not out.exists()
+
+
 def test_a_log_that_looks_wrong_is_warned_about_where_the_user_looks(exported, tmp_path):
     """A heading logged in radians under heading_deg: the log's warning is on the
     terminal and in summary.md, not only in summary.json, and comes before the fit's."""
