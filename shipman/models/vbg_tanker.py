@@ -106,30 +106,32 @@ class VBGTanker(Model):
         """
         L = P["L"]
         h = np.asarray(P["depth"], dtype=float)
+        # a member whose mass terms a fit took to their bound 0 (or a depth to the keel)
+        # gives inf here, which the engine reports as that member's divergence
         with np.errstate(divide="ignore", invalid="ignore"):
             z = np.where(np.isfinite(h), P["T"] / (h - P["T"]), 0.0)
             Yuvz = np.where(z >= 0.8, -0.85 * (1.0 - 0.8 / np.where(z > 0, z, 1.0)), P["Yuvz"])
-        mX = P["m11"] - P["Xudotz"] * z
-        mY = P["m22"] - P["Yvdotz"] * z
-        mN = L * L * (P["m33"] - P["Nrdotz"] * z)
-        zero = 0.0 * mX
-        x = [(P["Xuu"] + z * P["Xuuz"]) / L / mX, (P["d11"] + z * P["Xvrz"]) / mX,
-             (P["Xvv"] + z * z * P["Xvvzz"]) / L / mX, P["Xccdd"] / L / mX, P["Xccbd"] / L / mX,
-             (1.0 - P["t"]) / mX, zero, zero, zero, zero, zero, zero]
-        y = [zero, zero, zero, zero, zero, P["YT"] / mY, (P["Yuv"] + z * Yuvz) / L / mY,
-             (P["Yvv"] + z * P["Yvvz"]) / L / mY, P["Yccd"] / L / mY,
-             (P["d22"] + z * P["Yurz"]) / mY, (P["Yccbbd"] + z * P["Yccbbdz"]) / L / mY, zero]
-        n = [zero, zero, zero, zero, zero, L * P["NT"] / mN, (P["Nuv"] + z * P["Nuvz"]) / mN,
-             zero, P["Nccd"] / mN, L * (P["d33"] + z * P["Nurz"]) / mN,
-             (P["Nccbbd"] + z * P["Nccbbdz"]) / mN, L * (P["Nvr"] + z * P["Nvrz"]) / mN]
-        cells = np.broadcast_arrays(*x, *y, *n)
-        C = np.ascontiguousarray(np.stack(cells, axis=-1).reshape(cells[0].shape + (3, 12)))
-        Q = dict(P)
-        Q.update(
-            T_uu=P["Tuu"] / L, T_un=P["Tun"], T_nn=L * P["Tnn"], C=C,
-            inv_mass=np.stack(np.broadcast_arrays(1.0 / (P["mass"] * mX), 1.0 / (P["mass"] * mY),
-                                                  1.0 / (P["mass"] * mN)), axis=-1),
-        )
+            mX = P["m11"] - P["Xudotz"] * z
+            mY = P["m22"] - P["Yvdotz"] * z
+            mN = L * L * (P["m33"] - P["Nrdotz"] * z)
+            zero = 0.0 * mX
+            x = [(P["Xuu"] + z * P["Xuuz"]) / L / mX, (P["d11"] + z * P["Xvrz"]) / mX,
+                 (P["Xvv"] + z * z * P["Xvvzz"]) / L / mX, P["Xccdd"] / L / mX, P["Xccbd"] / L / mX,
+                 (1.0 - P["t"]) / mX, zero, zero, zero, zero, zero, zero]
+            y = [zero, zero, zero, zero, zero, P["YT"] / mY, (P["Yuv"] + z * Yuvz) / L / mY,
+                 (P["Yvv"] + z * P["Yvvz"]) / L / mY, P["Yccd"] / L / mY,
+                 (P["d22"] + z * P["Yurz"]) / mY, (P["Yccbbd"] + z * P["Yccbbdz"]) / L / mY, zero]
+            n = [zero, zero, zero, zero, zero, L * P["NT"] / mN, (P["Nuv"] + z * P["Nuvz"]) / mN,
+                 zero, P["Nccd"] / mN, L * (P["d33"] + z * P["Nurz"]) / mN,
+                 (P["Nccbbd"] + z * P["Nccbbdz"]) / mN, L * (P["Nvr"] + z * P["Nvrz"]) / mN]
+            cells = np.broadcast_arrays(*x, *y, *n)
+            C = np.ascontiguousarray(np.stack(cells, axis=-1).reshape(cells[0].shape + (3, 12)))
+            Q = dict(P)
+            Q.update(
+                T_uu=P["Tuu"] / L, T_un=P["Tun"], T_nn=L * P["Tnn"], C=C,
+                inv_mass=np.stack(np.broadcast_arrays(1.0 / (P["mass"] * mX), 1.0 / (P["mass"] * mY),
+                                                      1.0 / (P["mass"] * mN)), axis=-1),
+            )
         return Q
 
     def accelerations(self, X, delta, n, P, tau=None):
