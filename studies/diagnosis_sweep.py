@@ -13,20 +13,27 @@ The model's magnitudes are Froude-scaled from full scale.  The trial is made by
 table (verdict and estimate against the truth) and the share right per effect.
 
 A case is right when the verdict is the truth's and each estimated value is within
-:data:`TOLERANCE` or four of its standard errors.  Measured with ``--cases 40 --seed 0``
-(2 min 56 s on two cores): 37 of 40 right -- none 8 of 9 (an unlogged wind claimed on
-the 7-m model where an unfitted coefficient was changed), current 10 of 10, wind 9 of 10
-(waves named for a 1.75 m/s wind on the 7-m model that the coefficients nearly
-absorb), shallow water 3 of 4 (h/T 1.58 for 1.51, eleven standard errors off, with the
-changed Y_v not fitted), rudder bias 7 of 7.  With ``--seed 1`` (3 min 47 s): 36 of 40
--- a rudder bias of 1.81 deg found at 2.07 (the changed N_r not fitted), a 2.1 m/s wind on
-the 7-m model from 087 for 100 deg, a 13 m/s wind on the KVLCC2 that the coefficients
-absorb to 1.5 times the GNSS noise (none named), a current's set 9 deg off.  Before the
-probes of the screening (docs/diagnosis.md: a ladder of depths, winds from eight
-directions), seed 0 had 29 of 40 right: wind 4 of 10, shallow water 0 of 4 (a position
-offset or a current claimed instead, once making the RMSD worse); before the race ran its
-candidates to convergence (it chose after 8 iterations), seed 1 had 34 of 40 (a rudder
-bias twice named as wind and current, a wind as waves and current).
+:data:`TOLERANCE` or four of its standard errors.  Measured with ``--cases 40`` (2.5 to
+3.5 min each on two cores):
+
+- ``--seed 0``: 37 of 40 right -- an unlogged wind claimed on the 7-m model where an
+  unfitted coefficient was changed; waves named for a 1.75 m/s wind on the 7-m model
+  that the coefficients nearly absorb; shallow water at h/T 1.58 for 1.51, eleven
+  standard errors off, with the changed Y_v not fitted.
+- ``--seed 1``: 37 of 40 -- a rudder bias of 1.81 deg found at 2.07 (the changed N_r not
+  fitted), a 2.1 m/s wind on the 7-m model from 087 for 100 deg, a current's set 9 deg
+  off.
+- ``--seed 2``: 36 of 40 -- shallow water under two zigzags whose coefficients-only fits
+  reach the GNSS noise (none named: the coefficients absorb it), shallow water at h/T
+  1.89 for 1.78, a 15 m/s wind on the KVLCC2 named waves.
+
+Before the probes of the screening (docs/diagnosis.md: a ladder of depths, winds from
+eight directions), seed 0 had 29 of 40 right: wind 4 of 10, shallow water 0 of 4.
+Before the race ran its candidates to convergence (it chose after 8 iterations) and an
+effect could be claimed for taking a fit near the noise to it, seed 1 had 34 of 40 (a
+rudder bias twice named as wind and current, a wind as waves and current, a wind the
+coefficients brought to 1.5 times the noise not named); seed 2 had 35 with the race
+alone.
 """
 
 from __future__ import annotations

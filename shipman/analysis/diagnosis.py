@@ -66,6 +66,8 @@ from .problem import FitProblem, Request, aggregate_rmsd
 
 MIN_DELTA_BIC = 25.0
 MIN_IMPROVEMENT = 0.15      # relative RMSD reduction (position or heading)
+MIN_EXCESS_SHARE = 0.5      # or this share of the chi-square above the noise explained
+EXCESS_SIGMAS = 3.0         # ... when that excess is beyond the noise's scatter (in sd)
 SIMILAR_BIC = 10.0
 MAX_FULL_FITS = 6
 MAX_TRIED = 3               # plausible candidates of a round refined and tested, at most
@@ -199,14 +201,29 @@ def _improvement(before: dict, after: dict) -> float:
                _rel_drop(before.get("heading_deg"), after.get("heading_deg")))
 
 
-def _earns(delta_bic: float, before: dict, after: dict, prior_gain: float) -> bool:
+def _excess_explained(chi2_before: float, chi2_after: float, m: int, k: int) -> float:
+    """The share of the model's chi-square above the noise (its expectation m - k)
+    that an added effect explains; 0 when that excess is within the scatter of
+    chi-square at the noise (:data:`EXCESS_SIGMAS` standard deviations, sqrt(2 m))."""
+    excess = chi2_before - (m - k)
+    if excess <= EXCESS_SIGMAS * math.sqrt(2.0 * m):
+        return 0.0
+    return (chi2_before - chi2_after) / excess
+
+
+def _earns(delta_bic: float, before: dict, after: dict, prior_gain: float,
+           excess_share: float = 0.0) -> bool:
     """Whether added parameters earn their place: BIC lower by :data:`MIN_DELTA_BIC`
-    and either the RMSD of position or heading lower by :data:`MIN_IMPROVEMENT` or
-    the coefficients nearer their prior by :data:`MIN_DELTA_BIC`.  The one rule for
-    an effect added to a model and for a richer effect kept over the simpler one it
-    nests (its extra parameters must earn their place as an effect does)."""
+    and either the RMSD of position or heading lower by :data:`MIN_IMPROVEMENT`, the
+    coefficients nearer their prior by :data:`MIN_DELTA_BIC`, or (``excess_share``,
+    :func:`_excess_explained`) at least :data:`MIN_EXCESS_SHARE` of what the model
+    leaves above the noise explained: a model already near the noise cannot lower its
+    RMSD by much, however right the effect.  The one rule for an effect added to a
+    model and for a richer effect kept over the simpler one it nests (its extra
+    parameters must earn their place as an effect does)."""
     return delta_bic >= MIN_DELTA_BIC and (_improvement(before, after) >= MIN_IMPROVEMENT
-                                           or prior_gain >= MIN_DELTA_BIC)
+                                           or prior_gain >= MIN_DELTA_BIC
+                                           or excess_share >= MIN_EXCESS_SHARE)
 
 
 # --------------------------------------------------------------------------- the result
@@ -572,8 +589,9 @@ def _eliminate(union, race, model, k_model, chosen, steps, rows, max_iterations,
 def _model_error(p0, spare, union, race, model, k_model, chosen, steps, rows, m,
                  max_iterations, loss, progress):
     """A backward step on the effects added after the first (after those given to the
-    model, when it was given any): could as many coefficients that are not fitted
-    explain it as well?  The fitted set was chosen where the first
+    model, when it was given any) and on one claimed only for what it explains of a
+    model near the noise (:func:`_excess_explained`): could as many coefficients that
+    are not fitted explain it as well?  The fitted set was chosen where the first
     effect dominated the residual (``--params auto`` ranks the sensitivities at the ship
     file's values); what is left after that effect is often the hull model's own error,
     which a small effect can absorb.  For each such effect (the last added first) the
@@ -588,7 +606,9 @@ def _model_error(p0, spare, union, race, model, k_model, chosen, steps, rows, m,
     # with effects given to the model from the start (identify --wind) the first found
     # is an added one as well
     first = 0 if p0.environment is not None and len(p0.environment) else 1
-    for c in [c for c in chosen[first:]][::-1] if spare else []:
+    challenged = [c for i, (c, st) in enumerate(zip(chosen, steps))
+                  if i >= first or st.get("near_noise")]
+    for c in challenged[::-1] if spare else []:
         others = [o for o in chosen if o is not c]
         k_c = race.k(c)
         wide = p0.with_effects([o.block() for o in others]).with_coefficients(
@@ -809,7 +829,9 @@ def _claim(union, race, model, k_model, c, task, table, m, max_iterations, loss,
     after = aggregate_rmsd(union.rmsd_of(task.evaluation))
     prior_gain = _prior_penalty(union, model) - _prior_penalty(union, task)
     row.update(delta_bic=bic0 - bic, prior_penalty_drop=prior_gain)
-    if not _earns(bic0 - bic, before, after, prior_gain):
+    share = _excess_explained(model.evaluation.chi2, task.evaluation.chi2, m, k_model)
+    row.update(excess_explained=share)
+    if not _earns(bic0 - bic, before, after, prior_gain, share):
         return None
     wald, need = _robust_wald(union, task, c)
     row.update(wald=wald, wald_needed=need)
@@ -822,7 +844,10 @@ def _claim(union, race, model, k_model, c, task, table, m, max_iterations, loss,
             f"their autocorrelation-robust standard errors of no effect)")
         return None
     info = {"name": c.name, "rmsd_before": before, "rmsd_after": after, "delta_bic": bic0 - bic,
-            "prior_penalty_drop": prior_gain}
+            "prior_penalty_drop": prior_gain,
+            # claimed only for what it explains of a model near the noise: as open to
+            # being the fitted set's model error as an effect added later (_model_error)
+            "near_noise": not _earns(bic0 - bic, before, after, prior_gain)}
     data_gap = (model.evaluation.chi2 - _prior_penalty(union, model)) - \
         (task.evaluation.chi2 - _prior_penalty(union, task))
     if data_gap < SIMILAR_BIC + race.k(c) * math.log(m):

@@ -239,3 +239,16 @@ def test_no_waves_candidate_when_the_drift_model_cannot_be_built(monkeypatch):
     monkeypatch.setattr(Waves, "bind", no_drift)
     names = [c.name for c in catalogue(ship, _declaring([None]))]
     assert "waves" not in names and "current" in names
+
+
+def test_the_share_of_the_excess_over_the_noise_an_effect_explains():
+    from shipman.analysis.diagnosis import _excess_explained
+    m, k = 5000, 3
+    sd = math.sqrt(2 * m)
+    # a model 400 above its expectation (4 sd): an effect that takes it to the noise
+    # explains it all, one that takes 100 a quarter
+    assert _excess_explained(m - k + 400, m - k, m, k) == pytest.approx(1.0)
+    assert _excess_explained(m - k + 400, m - k + 300, m, k) == pytest.approx(0.25)
+    # within 3 sd of the noise there is no excess to explain: chi-square's own scatter
+    assert _excess_explained(m - k + 2.9 * sd, m - k, m, k) == 0.0
+    assert _excess_explained(m - k - 50, m - k - 100, m, k) == 0.0

@@ -47,3 +47,14 @@ def test_the_best_fitting_candidate_wins_not_the_fastest(study):
     rows = study.sweep([22, 34], seed=1, workers=1)
     for r in rows:
         assert r["verdict"] == r["truth"] and r["value_ok"], r
+
+
+@pytest.mark.slow
+def test_an_effect_that_takes_a_fit_near_the_noise_to_it_is_claimed_unless_a_coefficient_can(study):
+    """Seed 2, case 4: shallow water at h/T 1.5 under an S-175 turn whose coefficients-only
+    fit was already near the GNSS noise (3.02 m against 2.9 m): the RMSD fell 6 % only, so
+    it went unclaimed.  Seed 0, case 37: no effect, the S-175's Y_v changed and not fitted;
+    shallow water at h/T 3.4 explains three quarters of the excess too, but Y_v as well."""
+    rows = study.sweep([4], seed=2, workers=1) + study.sweep([37], seed=0, workers=1)
+    for r in rows:
+        assert r["verdict"] == r["truth"] and r["value_ok"], r
