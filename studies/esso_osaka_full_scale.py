@@ -80,6 +80,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from shipman.analysis.measures import turning_measures  # noqa: E402
+from shipman.io.rundir import script_out_dir  # noqa: E402
 from shipman.io.ship import load_ship, write_new_ship  # noqa: E402
 from shipman.manoeuvres import Manoeuvre, approach_condition, run_manoeuvre  # noqa: E402
 from shipman.units import KNOT as KN  # noqa: E402
@@ -338,7 +339,8 @@ TIME_HEADER = ["90 deg [s]", "180 deg [s]", "270 deg [s]", "360 deg [s]", "U_end
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default=str(ROOT / "runs" / "esso-osaka-full-scale"))
+    ap.add_argument("--out", default=None,
+                    help="output directory (default: a new runs/esso-osaka-full-scale-<UTC time>-<hex>)")
     ap.add_argument("--identified", default=None,
                     help="ship.identified.yaml of an earlier identification (skips it)")
     ap.add_argument("--segment", type=float, default=None,
@@ -347,7 +349,7 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true",
                     help="three correction sets, one diagnostic, no starboard turn (for tests)")
     args = ap.parse_args(argv)
-    out = Path(args.out)
+    out = script_out_dir(args.out, "esso-osaka-full-scale", ROOT / "runs")
     results = {}
 
     print("## Esso Osaka: pond to full scale, 35 deg port turn from 7.7 kn\n")

@@ -47,6 +47,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from shipman.io.rundir import script_out_dir  # noqa: E402
 from shipman.io.ship import load_ship  # noqa: E402
 from shipman.io.trial import read_trial  # noqa: E402
 from shipman.replay import replay  # noqa: E402
@@ -408,12 +409,14 @@ def print_table(title, rows, header=("run", "position RMSD [m]", "heading RMSD [
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default=str(ROOT / "runs" / "frt-ds-esso"))
+    ap.add_argument("--out", default=None,
+                    help="run directory (default: a new runs/frt-ds-esso-<UTC time>-<hex>)")
     ap.add_argument("--params", default=PARAMS)
     ap.add_argument("--segment", type=float, default=SEGMENT_S, help="multiple-shooting window [s]")
     ap.add_argument("--no-floor", action="store_true",
                     help="skip the model-form floor (one identification per run of FLOOR_RUNS)")
     args = ap.parse_args(argv)
+    out = script_out_dir(args.out, "frt-ds-esso", ROOT / "runs", "-logged-wind")
     if not DATA.exists():
         sys.exit(f"no data at {DATA}")
     ship = load_ship(SHIP)
@@ -424,7 +427,6 @@ def main(argv=None):
     print(f"\nmedian position RMSD {np.median([r[1] for r in rows]):.2f} m, "
           f"heading {np.median([r[2] for r in rows]):.1f} deg")
 
-    out = Path(args.out)
     summary, path = identify(out, args.segment, args.params,
                              progress=lambda i, c: print(f"  it {i} {c:.4g}", file=sys.stderr))
     print(f"\nidentify run: {path}")

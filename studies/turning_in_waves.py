@@ -22,7 +22,7 @@ a starboard turn); speed loss 100 (1 - mean steady speed / approach speed);
 advance and tactical diameter [L] at 90 / 180 deg of heading change.
 
 Prints Markdown tables (also written to DIR/summary.md) and writes PNG
-figures to DIR (default runs/turning_in_waves, git-ignored).
+figures to DIR (default a new runs/turning_in_waves-<UTC time>-<hex>, git-ignored).
 
 Published numbers: the copy of Seo & Kim (2011) ends before its
 turning-in-waves results, and Yasukawa (2006, J. JASNAOE 4) was not available
@@ -51,6 +51,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from shipman.analysis.measures import turning_measures  # noqa: E402
 from shipman.engine import Actuators, default_dt, simulate  # noqa: E402
 from shipman.environment import Environment  # noqa: E402
+from shipman.io.rundir import script_out_dir  # noqa: E402
 from shipman.environment.waves import Waves, added_resistance_hull  # noqa: E402
 from shipman.io.ship import load_ship  # noqa: E402
 from shipman.manoeuvres import approach_condition  # noqa: E402
@@ -388,7 +389,8 @@ def run(lambdas=LAMBDAS, froms=FROMS, turns=4.0, compare=True, ship=None):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default=str(ROOT / "runs" / "turning_in_waves"))
+    ap.add_argument("--out", default=None,
+                    help="output directory (default: a new runs/turning_in_waves-<UTC time>-<hex>)")
     ap.add_argument("--lambda", dest="lambdas", default=",".join(map(str, LAMBDAS)),
                     help="wave lengths lambda/L, comma separated")
     ap.add_argument("--from", dest="froms", default=",".join(f"{f:g}" for f in FROMS),
@@ -398,8 +400,8 @@ def main(argv=None):
     args = ap.parse_args(argv)
     lambdas = [float(v) for v in args.lambdas.split(",")]
     froms = [float(v) for v in args.froms.split(",")]
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = script_out_dir(args.out, "turning_in_waves", ROOT / "runs")
+    out.mkdir(parents=True, exist_ok=True)      # new, or empty
     ship = load_ship(SHIP)
     L = ship.L
     results, calm, old, u0 = run(lambdas, froms, args.turns, not args.no_compare, ship)

@@ -22,7 +22,7 @@ import sys
 from pathlib import Path
 
 from .. import __version__
-from ..errors import InputError
+from ..errors import EXIT_BAD_INPUT, InputError
 from .jsonfile import json_text
 
 PART = ".part-"
@@ -118,6 +118,23 @@ def check_out_dir(out, *, command: str | None = None, file: bool = False) -> Pat
             raise InputError(f"--out {out}: directory exists and is not empty; "
                              f"choose a new path or remove it (results are never overwritten)")
     return out
+
+
+def script_out_dir(out, name: str, root, *siblings: str) -> Path:
+    """The output directory of a study script (``studies/``): ``out`` checked as every
+    ``--out`` is (:func:`check_out_dir`), or when None a fresh
+    ``<root>/<name>-<UTC time>-<hex>`` (:func:`default_run_path`), so that a second run
+    never overwrites the first.  ``siblings``: suffixes of further directories the script
+    writes beside it (``-logged-wind``), checked too.  A bad ``--out`` ends the script
+    with one line on stderr and exit code 2, as the command line does."""
+    path = Path(out) if out else default_run_path(name, root)
+    try:
+        for p in [path] + [Path(str(path) + s) for s in siblings]:
+            check_out_dir(p)
+    except InputError as err:
+        print(f"shipman: error: {err}", file=sys.stderr)
+        raise SystemExit(EXIT_BAD_INPUT)
+    return path
 
 
 def pid_alive(pid: int) -> bool:

@@ -7,7 +7,7 @@ import json
 import pytest
 
 from shipman.errors import InputError
-from shipman.io.rundir import RunDir, check_out_dir, check_out_place, enclosing_run_dir
+from shipman.io.rundir import RunDir, check_out_dir, check_out_place, enclosing_run_dir, script_out_dir
 
 
 @pytest.fixture
@@ -81,3 +81,19 @@ def test_an_existing_out_is_never_overwritten(tmp_path):
         check_out_dir(tmp_path / "ship.yaml", file=True)
     (tmp_path / "empty").mkdir()
     check_out_dir(tmp_path / "empty")
+
+
+def test_a_study_scripts_output_is_new_each_run_and_never_an_existing_result(tmp_path, capsys):
+    a = script_out_dir(None, "study", tmp_path)
+    assert a.parent == tmp_path and a.name.startswith("study-") and not a.exists()
+    a.mkdir()
+    (a / "summary.md").write_text("done")
+    assert script_out_dir(None, "study", tmp_path) != a
+    with pytest.raises(SystemExit) as e:
+        script_out_dir(a, "study", tmp_path)
+    err = capsys.readouterr().err
+    assert e.value.code == 2 and len(err.splitlines()) == 1 and "not empty" in err
+    (tmp_path / "b-wind").mkdir()
+    (tmp_path / "b-wind" / "x").write_text("")
+    with pytest.raises(SystemExit):          # a directory written beside it is checked too
+        script_out_dir(tmp_path / "b", "study", tmp_path, "-wind")
