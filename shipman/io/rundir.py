@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import hashlib
+import json
 import os
 import secrets
 import shutil
@@ -69,15 +70,29 @@ def _work_area(name: str) -> bool:
     return name.startswith(".") and (PART in name or name.endswith(".study"))
 
 
+def is_run_dir(path) -> bool:
+    """Whether ``path`` is a finished run directory: it holds shipman's
+    ``manifest.json`` (one with ``shipman_version``; a web project's or an extension's
+    ``manifest.json`` does not make its folder a run)."""
+    f = Path(path) / "manifest.json"
+    if not f.is_file():
+        return False
+    try:
+        manifest = json.loads(f.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError):
+        return False
+    return isinstance(manifest, dict) and "shipman_version" in manifest
+
+
 def enclosing_run_dir(path) -> Path | None:
-    """The nearest directory above ``path`` that is a finished run directory (holds
-    ``manifest.json``), or None.  Shipman's own work areas do not count: a study's
+    """The nearest directory above ``path`` that is a finished run directory
+    (:func:`is_run_dir`), or None.  Shipman's own work areas do not count: a study's
     jobs are written inside its hidden ``.<name>.study/``."""
     path = Path(path)
     for parent in Path(os.path.abspath(path)).parents:
         if _work_area(parent.name):
             return None
-        if (parent / "manifest.json").is_file():
+        if is_run_dir(parent):
             return parent
     return None
 

@@ -24,7 +24,8 @@ def run(tmp_path):
     """A finished run directory (what makes one: its manifest.json)."""
     d = tmp_path / "base"
     d.mkdir()
-    (d / "manifest.json").write_text(json.dumps({"command": "simulate", "status": "complete"}))
+    (d / "manifest.json").write_text(json.dumps({"command": "simulate", "shipman_version": "0",
+                                                 "status": "complete"}))
     return d
 
 

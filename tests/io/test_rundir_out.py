@@ -57,7 +57,7 @@ def test_a_directory_without_manifest_or_a_study_work_area_is_no_run(tmp_path):
     # a study's jobs are written inside its hidden work area, manifest or not
     work = tmp_path / ".s.study"
     (work / "jobs").mkdir(parents=True)
-    (work / "manifest.json").write_text(json.dumps({}))
+    (work / "manifest.json").write_text(json.dumps({"shipman_version": "0"}))
     assert enclosing_run_dir(work / "jobs" / "j1") is None
     check_out_dir(work / "jobs" / "j1")
 
@@ -97,3 +97,14 @@ def test_a_study_scripts_output_is_new_each_run_and_never_an_existing_result(tmp
     (tmp_path / "b-wind" / "x").write_text("")
     with pytest.raises(SystemExit):          # a directory written beside it is checked too
         script_out_dir(tmp_path / "b", "study", tmp_path, "-wind")
+
+
+def test_another_tools_manifest_does_not_make_a_run_directory(tmp_path):
+    """A web project's or a browser extension's manifest.json at the top of a repository
+    must not stop every --out below it."""
+    (tmp_path / "manifest.json").write_text('{"name": "my-extension", "version": "1.0"}')
+    assert check_out_dir(tmp_path / "results" / "run1") == tmp_path / "results" / "run1"
+    (tmp_path / "run").mkdir()
+    (tmp_path / "run" / "manifest.json").write_text('{"command": "simulate", "shipman_version": "0"}')
+    with pytest.raises(InputError, match="inside the run directory"):
+        check_out_dir(tmp_path / "run" / "sub")
