@@ -121,3 +121,24 @@ def test_a_log_that_looks_wrong_is_warned_about_where_the_user_looks(exported, t
     assert p.returncode == 0, p.stderr
     warned = [ln for ln in p.stdout.splitlines() if ln.startswith("  warning:")]
     assert warned and "heading_deg" in warned[0]
+
+
+@pytest.mark.parametrize("command", ["identify", "sensitivity", "simulate"])
+def test_a_log_of_a_ship_at_rest_is_refused_when_read(tmp_path, command):
+    """A moored ship's log (rudder over, propeller turning, positions constant up to 1 m
+    of GPS noise) is refused by the reader, not fitted: identify said 'no coefficient
+    passed the sensitivity threshold' or 'the replay diverged at t = 0'."""
+    rng = np.random.default_rng(4)
+    t = np.arange(600.0)
+    rows = ["time_s,x_m,y_m,heading_deg,rudder_deg,rpm"] + [
+        f"{ti:g},{100 + rng.normal(0, 1):.3f},{50 + rng.normal(0, 1):.3f},45,"
+        f"{20 if ti > 60 else 0},30" for ti in t]
+    log = tmp_path / "moored.csv"
+    log.write_text("\n".join(rows) + "\n")
+    out = tmp_path / "run"
+    args = ["--trial", log] if command == "simulate" else [log]
+    p = run_cli(command, TANKER, *args, "--out", out)
+    assert p.returncode == 2, p.stdout + p.stderr
+    assert "Traceback" not in p.stderr and len(p.stderr.strip().splitlines()) == 1
+    assert f"{log}: the ship does not move" in p.stderr and "manoeuvre" in p.stderr
+    assert not out.exists() and list(tmp_path.iterdir()) == [log]

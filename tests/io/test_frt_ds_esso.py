@@ -174,6 +174,19 @@ def test_run_loads_through_the_map(path):
     assert np.abs(tr.n).max() <= 20.0 + 1e-9         # rev/s (rpm would be 60 x)
 
 
+
+@pytest.mark.parametrize("path", FILES, ids=ids)
+def test_run_is_far_from_a_ship_at_rest(path):
+    """Every run starts from rest, and every one moves: the slowest (a berthing, 0.13
+    m/s at most) reaches 7.4 m from its median position, 15 x the reader's rest limit
+    (positions tracked to about 2 mm)."""
+    from shipman.io.trial.read import (REST_DISTANCE_M, REST_NOISE_FACTOR, REST_SPEED_MPS,
+                                       position_noise)
+    tr = load(path)
+    reach = np.max(np.hypot(tr.x - np.median(tr.x), tr.y - np.median(tr.y)))
+    assert reach > 14 * max(REST_DISTANCE_M, REST_NOISE_FACTOR * position_noise(tr.x, tr.y))
+    assert np.nanmax(np.hypot(tr.channels["u"], tr.channels["v"])) > 2.5 * REST_SPEED_MPS
+
 def test_trailing_empty_rows_are_the_last_327_lines():
     path = DATA / "data" / "zigzag" / "zigzag_31-Jul-2020_13_50_28.csv"
     tr = load(path)

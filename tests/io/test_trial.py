@@ -2,6 +2,7 @@
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -436,6 +437,85 @@ def test_datetime_time_column(tmp_path):
                                                                "unit": "datetime"}})
     np.testing.assert_allclose(tr.time, [0, 1.5, 3.0])
     assert tr.meta["time_origin"].startswith("2024-05-01T10:00:00")
+
+
+# ---------------------------------------------------------------------------
+# a ship that does not move
+# ---------------------------------------------------------------------------
+
+def at_rest(n=600, dt=1.0, gps=0.0, speed_noise=None, seed=0):
+    """A log of a ship lying still (moored, or before the trial began): the rudder
+    put over and the propeller turning, the position constant up to the GPS noise."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(n) * dt
+    df = pd.DataFrame({"time_s": t, "x_m": 120.0 + rng.normal(0, gps, n) if gps else 120.0,
+                       "y_m": -40.0 + rng.normal(0, gps, n) if gps else -40.0,
+                       "heading_deg": 45.0 + rng.normal(0, 0.1, n),
+                       "rudder_deg": np.where(t > 60, 20.0, 0.0), "rpm": 30.0})
+    if speed_noise is not None:
+        df["u_mps"] = rng.normal(0, speed_noise, n)
+        df["v_mps"] = rng.normal(0, speed_noise, n)
+    return df
+
+
+@pytest.mark.parametrize("case", ["still", "gps noise 1 m", "logged speeds ~0", "lat/lon"])
+def test_a_ship_at_rest_is_refused_naming_the_file(tmp_path, case):
+    """Nothing in such a log tells a coefficient apart: identify said 'no coefficient
+    passed the sensitivity threshold' or 'the replay diverged at t = 0'."""
+    df = {"still": lambda: at_rest(),
+          "gps noise 1 m": lambda: at_rest(gps=1.0),
+          "logged speeds ~0": lambda: at_rest(gps=0.02, speed_noise=0.005),
+          "lat/lon": lambda: at_rest(gps=0.5)}[case]()
+    if case == "lat/lon":
+        lat, lon, _ = geodesy.ned_to_geodetic(df.x_m, df.y_m, 0.0, 57.7, 11.9)
+        df = df.drop(columns=["x_m", "y_m"]).assign(lat_deg=lat, lon_deg=lon)
+    path = write_trial(df, tmp_path / "moored.csv")
+    with pytest.raises(InputError) as err:
+        read_trial(path)
+    text = one_line(err)
+    assert text.startswith(f"{path}: the ship does not move")
+    assert "a manoeuvre" in text and " m of the median position over 599 s" in text
+    if case == "logged speeds ~0":
+        assert "logged speed at most 0.0" in text
+    else:
+        assert "no speed logged" in text
+
+
+@pytest.mark.parametrize("case", ["3 m model at 0.35 m/s", "slow model with GPS noise",
+                                  "starts from rest", "frozen fix, logged speed"])
+def test_a_ship_that_moves_however_slowly_loads(tmp_path, case):
+    """Model-scale logs and logs that start from rest are manoeuvres."""
+    if case == "3 m model at 0.35 m/s":      # 20 s at 10 Hz, optical tracking
+        df = track(n=201, dt=0.1, speed=0.35, r_degps=5.0, pos_noise=0.005, seed=1)
+    elif case == "slow model with GPS noise":   # 7 m in 20 s, 0.3 m noise, no speed logged
+        df = track(n=21, dt=1.0, speed=0.35, pos_noise=0.3, seed=2)
+    elif case == "starts from rest":
+        df = pd.concat([at_rest(n=300, gps=1.0).assign(x_m=0.0, y_m=0.0),
+                        track(n=60, speed=0.5).assign(time_s=lambda d: d.time_s + 300)],
+                       ignore_index=True)
+    else:                                       # the position froze; the log moves
+        df = at_rest(n=100).assign(u_mps=5.0)
+    tr = read_trial(write_trial(df, tmp_path / "slow.csv"))
+    assert len(tr) == len(df)
+
+
+def test_every_bundled_log_is_far_from_at_rest():
+    """The slowest bundled log (the 3 m model of wind_logged.csv, 0.375 m/s) reaches
+    10 m from its median position, 20 x the rest limit."""
+    from shipman.io.trial.read import REST_DISTANCE_M, REST_NOISE_FACTOR, position_noise
+    files = sorted((Path(__file__).resolve().parents[2] / "trials").rglob("*.csv"))
+    assert len(files) >= 20
+    for f in files:
+        tr = read_trial(f)
+        reach = np.max(np.hypot(tr.x - np.median(tr.x), tr.y - np.median(tr.y)))
+        limit = max(REST_DISTANCE_M, REST_NOISE_FACTOR * position_noise(tr.x, tr.y))
+        assert reach > 15 * limit, f
+
+
+def test_position_noise_is_the_gps_sigma_of_a_moving_ship():
+    df = track(n=900, dt=1.0, speed=6.0, r_degps=0.8, pos_noise=1.5, seed=3)
+    from shipman.io.trial.read import position_noise
+    assert position_noise(df.x_m.to_numpy(), df.y_m.to_numpy()) == pytest.approx(1.5, rel=0.1)
 
 
 # ---------------------------------------------------------------------------

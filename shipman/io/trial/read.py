@@ -15,7 +15,8 @@ It is a pipeline of small steps, each raising one
 3. find the contract columns among the headers (:func:`_find_columns`);
 4. turn the cells into numbers (:func:`_numbers`: text in a numeric column,
    an empty cell in a required one) and convert units (:func:`_convert`);
-5. check the values (:func:`time_problems`, :func:`_range_problems`);
+5. check the values (:func:`time_problems`, :func:`_range_problems`, and once the
+   positions are in metres :func:`rest_problem`: a ship that does not move);
 6. build the SI channels, the warnings (:func:`.checks.plausibility`) and
    ``Trial.meta`` (:func:`_meta`).
 
@@ -113,7 +114,8 @@ def read_trial(path, columns: str | Path | Mapping | None = None) -> Trial:
         every problem found and what to do: missing file, a YAML file, empty file, header only,
         binary data, wrong delimiter, missing required columns, text in a numeric
         column, empty cell in a required column, time not strictly increasing,
-        latitude/longitude out of range, a rudder angle beyond ±90 deg, bad column map.
+        latitude/longitude out of range, a rudder angle beyond ±90 deg, a ship that does
+        not move (:func:`rest_problem`), bad column map.
 
     Notes
     -----
@@ -152,6 +154,9 @@ def read_trial(path, columns: str | Path | Mapping | None = None) -> Trial:
     delta = np.radians(conv["rudder_deg"])
     n = conv["rps"] if cols.n_key == "rps" else conv["rpm"] / 60.0
     channels, missing_values = _optional_channels(conv)
+    still = rest_problem(t, x, y, channels)
+    if still:
+        raise InputError(still, source=src)
     found = plausibility(t, x, y, psi, conv, values, cols.used, channels, table.rownum)
     warnings += found.pop("warnings")
     extra, ignored = _extra_columns(table, cols.used, opts["decimal"])
@@ -690,6 +695,63 @@ def _range_problems(conv: dict, cols: _Columns, rownum: np.ndarray) -> list[str]
                         f"reaches; check its unit (rad? tenths of a degree?), sign and offset in "
                         f"the column map")
     return problems
+
+
+#: a log at rest (:func:`rest_problem`): over-ground speeds below REST_SPEED_MPS and every
+#: position within max(REST_DISTANCE_M, REST_NOISE_FACTOR x the position noise) of the median
+#: position.  A manoeuvre moves far more: the slowest bundled or FRT-DS-ESSO log (a 3 m model
+#: berthing) peaks at 0.13 m/s and goes 7.4 m from its median position, full-scale trials
+#: hundreds of metres; 6 sigma is beyond the widest excursion of a million noisy fixes at rest
+#: (about 5.3 sigma).
+REST_SPEED_MPS = 0.05
+REST_DISTANCE_M = 0.5
+REST_NOISE_FACTOR = 6.0
+
+
+def position_noise(x: np.ndarray, y: np.ndarray) -> float:
+    """The scatter [m] of the fixes (1 sigma per axis), from the second differences of the
+    fresh ones (repeated stale fixes left out), which a ship's own motion barely
+    changes: a robust (MAD) spread divided by sqrt(6).  0 with fewer than 3 fresh fixes."""
+    fresh = np.r_[True, (np.diff(x) != 0) | (np.diff(y) != 0)]
+    sig = []
+    for a in (x[fresh], y[fresh]):
+        d2 = np.diff(a, 2)
+        if d2.size == 0:
+            return 0.0
+        sig.append(1.4826 * float(np.median(np.abs(d2 - np.median(d2)))) / np.sqrt(6.0))
+    return float(np.hypot(*sig) / np.sqrt(2.0))
+
+
+def rest_problem(t: np.ndarray, x: np.ndarray, y: np.ndarray, channels: dict) -> str | None:
+    """The error for a log of a ship that does not move, or None.
+
+    At rest: every logged over-ground speed (``sog_mps``, the speed of ``u_mps`` and
+    ``v_mps``) below :data:`REST_SPEED_MPS` and every position within max(
+    :data:`REST_DISTANCE_M`, :data:`REST_NOISE_FACTOR` x :func:`position_noise`) of the
+    median position.  Nothing in such a log tells a coefficient apart (a fit says no
+    coefficient is sensitive, a replay from rest diverges at once)."""
+    d = np.hypot(x - np.median(x), y - np.median(y))
+    reach = float(np.max(d))
+    noise = position_noise(x, y)
+    if reach > max(REST_DISTANCE_M, REST_NOISE_FACTOR * noise):
+        return None
+    speeds = []
+    if "sog" in channels:
+        speeds.append(np.abs(channels["sog"]))
+    if "u" in channels:
+        speeds.append(np.hypot(channels["u"], channels.get("v", 0.0)))
+    speeds = np.concatenate(speeds) if speeds else np.zeros(0)
+    speeds = speeds[~np.isnan(speeds)]
+    top = float(speeds.max()) if speeds.size else None
+    if top is not None and top >= REST_SPEED_MPS:
+        return None
+    logged = ("no speed logged" if top is None else
+              f"logged speed at most {top:.3g} m/s")
+    noise_text = f", position noise {noise:.2g} m" if noise > 0 else ""
+    return (f"the ship does not move: every position lies within {reach:.3g} m of the median "
+            f"position over {float(t[-1] - t[0]):g} s ({logged}{noise_text}), a ship at rest; "
+            f"give the log of a manoeuvre (a turn, a zigzag, a stopping test ...), in which "
+            f"the ship moves")
 
 
 # ---------------------------------------------------------------------------
