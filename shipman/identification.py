@@ -17,7 +17,7 @@ from .errors import InputError
 from .io.jsonfile import jsonable
 from .io.rundir import RunDir, check_out_dir, utc_now
 from .io.ship import load_ship
-from .io.trial import read_trial
+from .io.trial import read_trial, segment_length
 from .models import get_model
 from .progress import as_progress
 from .validation import parse_float, split_key_values
@@ -183,14 +183,16 @@ def prepare_trials(trials, from_execute=False, segment_s=None):
     ``from_execute``: start each log a few seconds before its execute
     (:func:`~shipman.analysis.recognise.from_execute`).  ``segment_s``: cut each log into windows of
     that length, each replayed from the logged state at its start (multiple
-    shooting: open-loop errors cannot grow beyond one window).
+    shooting: open-loop errors cannot grow beyond one window); None: whole logs (0 or a
+    negative length is an InputError, a ValueError, :func:`~shipman.io.trial.segment_length`).
     """
     from .analysis.recognise import from_execute as trimmed
+    segment_s = segment_length(segment_s)
     out = []
     for tr in trials:
         if from_execute:
             tr = trimmed(tr)
-        out += tr.windows(segment_s) if segment_s else [tr]
+        out += tr.windows(segment_s) if segment_s is not None else [tr]
     return out
 
 
@@ -267,7 +269,10 @@ def identify_to_run(ship_path, trial_paths, params="auto", method="batch-lm", ob
     ``environment``: effects in the model from the start (an unbound
     :class:`~shipman.environment.Environment`, e.g. ``identify --wind logged``: each
     log's own wind through the ship's windage); the diagnosis does not search for
-    their kind again."""
+    their kind again.  ``segment_s``: None (whole logs) or a window length > 0 [s]
+    (:func:`prepare_trials`); anything else, 0 included, raises InputError (a
+    ValueError) before anything is read, as ``--segment 0`` is refused."""
+    segment_s = segment_length(segment_s)
     progress = as_progress(progress)
     with progress.stage("trial preparation"):
         ship, trials = load_inputs(ship_path, trial_paths, columns)

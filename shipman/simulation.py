@@ -218,13 +218,15 @@ def replay_to_run(ship_path, trial_path, columns=None, out=None, argv=None, envi
     seconds before its execute (:func:`~shipman.analysis.recognise.from_execute`),
     as ``identify --from-execute`` fits it.  ``segment_s``: replay each window of
     that length from its own start instead (:func:`replay_windows`); the summary's
-    ``rmsd`` is then over all windows and ``segments`` lists each.
+    ``rmsd`` is then over all windows and ``segments`` lists each; None: the whole log
+    (0 or a negative length raises InputError, a ValueError).
     """
     from .analysis.recognise import from_execute as trimmed, measured_measures, recognise
-    from .io.trial import read_trial
+    from .io.trial import read_trial, segment_length
     from .replay import replay
     from .report.summary_md import replay_markdown
 
+    segment_s = segment_length(segment_s)
     ship = load_ship(ship_path)
     trial = read_trial(trial_path, columns=columns)
     if from_execute:

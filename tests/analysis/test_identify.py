@@ -204,6 +204,24 @@ def test_a_segmented_log_is_one_trial_in_windows(tmp_path):
     assert f"1 log(s) in {seg['windows']} windows of 300 s" in head and "trial(s)" not in head
 
 
+
+@pytest.mark.parametrize("segment_s", [0, 0.0, -30.0, float("nan")])
+def test_a_segment_of_zero_or_less_is_refused_by_the_library(tmp_path, segment_s):
+    """None is 'no segments'; 0 is refused, as the command line refuses --segment 0 (it
+    fitted whole logs without a word)."""
+    from shipman.identification import prepare_trials
+    from shipman.simulation import replay_to_run
+    with pytest.raises(ValueError, match=r"^segment_s: .*None: no segments"):
+        identify_to_run(TANKER, [TRAN / "turning.csv"], params="Yccd", max_iterations=1,
+                        diagnose=False, segment_s=segment_s, out=tmp_path / "i")
+    with pytest.raises(ValueError, match=r"^segment_s: "):
+        replay_to_run(TANKER, TRAN / "turning.csv", segment_s=segment_s, out=tmp_path / "r")
+    with pytest.raises(ValueError, match=r"^segment_s: "):
+        prepare_trials([read_trial(TRAN / "turning.csv")], segment_s=segment_s)
+    assert list(tmp_path.iterdir()) == []
+    assert len(prepare_trials([read_trial(TRAN / "turning.csv")], segment_s=None)) == 1
+
+
 CONCEALED = ROOT / "trials" / "concealed"
 MODEL = ROOT / "ships" / "esso_osaka_model.yaml"
 

@@ -57,3 +57,16 @@ def test_a_replay_in_windows_restarts_each_from_its_own_start(tmp_path):
     assert r.returncode == 0, r.stderr
     figures = [p.name for p in (seg / "report" / "figures").iterdir() if p.name.endswith("-fit.png")]
     assert figures == ["01-replay-current-turning-fit.png"]
+
+
+@pytest.mark.parametrize("command", ["identify", "simulate"])
+def test_segment_zero_is_refused_on_the_command_line(tmp_path, command):
+    """The flag keeps its own check (kind positive); the library refuses 0 by the same rule."""
+    log = "trials/concealed/current_turning.csv"
+    args = ["--trial", log] if command == "simulate" else [log]
+    p = subprocess.run([sys.executable, "-m", "shipman", command, "ships/kvlcc2.yaml", *args,
+                        "--segment", "0", "--out", str(tmp_path / "run")], cwd=ROOT,
+                       capture_output=True, text=True, timeout=600)
+    assert p.returncode == 2 and "Traceback" not in p.stderr
+    assert p.stderr.strip() == "shipman: error: --segment: must be > 0, got 0.0"
+    assert not (tmp_path / "run").exists()

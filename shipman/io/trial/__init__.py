@@ -28,11 +28,11 @@ analysis, not I/O: :mod:`shipman.initial_state`.
 """
 
 from .columns import find_sidecar, load_column_map, validate_column_map
-from .contract import CANONICAL, CHANNEL_KEY, FRAMES, OPTIONAL, REQUIRED, Trial
+from .contract import CANONICAL, CHANNEL_KEY, FRAMES, OPTIONAL, REQUIRED, Trial, segment_length
 from .read import read_trial
 from .write import write_trial
 
 __all__ = [
     "Trial", "read_trial", "load_column_map", "validate_column_map", "write_trial",
-    "find_sidecar", "CANONICAL", "REQUIRED", "OPTIONAL", "CHANNEL_KEY", "FRAMES",
+    "find_sidecar", "segment_length", "CANONICAL", "REQUIRED", "OPTIONAL", "CHANNEL_KEY", "FRAMES",
 ]

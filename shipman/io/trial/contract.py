@@ -41,6 +41,7 @@ import pandas as pd
 
 from ...errors import InputError
 from ...units import KNOT
+from ...validation import check_number
 
 #: canonical column -> (quantity kind, contract unit, description)
 CANONICAL: dict[str, tuple[str, str, str]] = {
@@ -105,6 +106,21 @@ def norm_unit(unit: str) -> str:
     u = str(unit).strip()
     low = u.lower()
     return UNIT_SYNONYMS.get(low, low if low in {x for d in UNITS.values() for x in d} else u)
+
+
+def segment_length(segment_s) -> float | None:
+    """The ``segment_s`` [s] of a fit or a replay checked: None (the whole log, no
+    segments) or a finite number > 0, as a float.  Raises InputError (a ValueError)
+    for anything else, 0 included, by the rule the command line checks ``--segment``
+    with (kind ``positive``, :func:`shipman.study.config.check_value`)."""
+    if segment_s is None:
+        return None
+    problems: list[str] = []
+    length = check_number("segment_s", segment_s, problems, lo=0.0, lo_open=True,
+                          expected="a window length in seconds")
+    if length is None:
+        raise InputError(f"{problems[0]} (None: no segments, the whole log)")
+    return length
 
 
 @dataclass(frozen=True)
@@ -198,8 +214,8 @@ class Trial:
         ``meta['segment_of']`` its log's name; a window of fewer than
         ``min_samples`` samples (the tail) is left out.  Raises InputError for a
         length that is not positive or that leaves no window."""
-        if not (isinstance(length_s, (int, float)) and math.isfinite(length_s) and length_s > 0):
-            raise InputError(f"--segment: must be > 0 s, got {length_s}")
+        if segment_length(length_s) is None:
+            raise InputError("segment_s: a window length in seconds is needed, got None")
         step = float(length_s if every_s is None else every_s)
         if not step > 0:
             raise InputError(f"window step must be > 0 s, got {every_s}")
