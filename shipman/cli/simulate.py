@@ -46,7 +46,7 @@ def simulate(
                 rep.flags_not_in(job.SimulateOptions)
             if only:
                 raise InputError(f"{only[0]} applies to --trial logs only")
-            _refuse_unused_export_flags(sim)
+            job.refuse_needless(sim)
             summary, path = job.run(ship, sim, out=out, argv=argv)
     except ShipmanError as err:
         fail(err)
@@ -57,15 +57,3 @@ def simulate(
     if summary["status"] != "ok":
         raise typer.Exit(EXIT_CHECK_FAILED)
 
-
-def _refuse_unused_export_flags(sim) -> None:
-    """The flags of the trial-log export that would do nothing are refused, as a flag
-    that applies to --trial logs only is (a study's jobs always carry a seed)."""
-    if not sim.as_trial:
-        for flag, value in (("--noise", sim.noise), ("--sample-dt", sim.sample_dt)):
-            if value is not None:
-                raise InputError(f"{flag} only applies with --as-trial (the trial log it "
-                                 f"writes); add --as-trial or drop {flag}")
-    if sim.seed is not None and sim.noise is None:
-        raise InputError("--seed only applies with --noise (it seeds the noise); add --noise "
-                         "or drop --seed")

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Mapping
 
 from ..errors import InputError
 from ..vocabulary import KINDS, PROGRAMME_MODES
@@ -60,6 +61,39 @@ class SimulateOptions(JobOptions):
                                      "[s].", "positive")
     check_imo: bool = option(False, "--check-imo", "Exit 1 if an IMO MSC.137(76) criterion fails.",
                              "bool")
+
+
+#: an option -> (the option it only applies with, what it does there): given without
+#: that one, nothing uses it (the trial-log export)
+NEEDS = {"noise": ("as_trial", "the trial log it writes"),
+         "sample_dt": ("as_trial", "the trial log it writes"),
+         "seed": ("noise", "it seeds the noise")}
+
+
+def needless(values) -> list[tuple[str, str, str]]:
+    """``[(option, the option it needs, why)]`` for each option of ``values`` (a mapping
+    of option names, or the options) given without the one it only applies with
+    (:data:`NEEDS`): ``noise`` or ``sample_dt`` without ``as_trial``, ``seed`` without
+    ``noise``.  The one home of the rule; the command line (:func:`refuse_needless`)
+    and a study file's options (:mod:`shipman.study.config`) both refuse what it finds."""
+    get = values.get if isinstance(values, Mapping) else lambda k: getattr(values, k, None)
+    return [(k, need, why) for k, (need, why) in NEEDS.items()
+            if get(k) is not None and not get(need)]
+
+
+def needless_problem(option: str, need: str, why: str) -> str:
+    """The message of one :func:`needless` option, ``option`` and ``need`` as the caller
+    spells them (a flag, a study's key path)."""
+    return f"{option} only applies with {need} ({why}); add {need} or drop {option}"
+
+
+def refuse_needless(options: SimulateOptions) -> None:
+    """Raise one InputError naming every flag :func:`needless` finds (``--noise`` without
+    ``--as-trial``, ...), as a flag that applies to --trial logs only is refused."""
+    flag = {f.name: spec.primary for f, spec in SimulateOptions.specs()}
+    problems = [needless_problem(flag[k], flag[need], why) for k, need, why in needless(options)]
+    if problems:
+        raise InputError(problems=problems)
 
 
 def environment(options):

@@ -30,7 +30,7 @@ from ..errors import InputError
 from ..io.yamlfile import load_yaml
 from ..jobs import JOBS
 from ..jobs.replay import ReplayOptions
-from ..jobs.simulate import SimulateOptions
+from ..jobs.simulate import SimulateOptions, needless, needless_problem
 from ..manoeuvres import Manoeuvre
 from ..validation import check_keys, check_number, did_you_mean, is_number, unknown_key
 
@@ -388,6 +388,8 @@ def study_from_dict(data: Any, base=".", source: str | None = None, command: str
     if command == "simulate":
         problems += _manoeuvre_problems(ship_entries, study_trials, variants, opts, over,
                                         manoeuvres, data.get("manoeuvres") is not None)
+        problems += _needless_problems(ship_entries, study_trials, variants, opts, over,
+                                       manoeuvres)
     jobs: list[JobSpec] = []
     if not problems:
         jobs = _expand_jobs(command, group, ship_entries, study_trials, variants, opts, over,
@@ -534,6 +536,34 @@ def _manoeuvre_problems(ship_entries, study_trials, variants, opts, over, manoeu
                             found[text].append(label)
     return [text if len(labels) == loaded else f"{text} (ship {', '.join(labels)})"
             for text, labels in found.items()]
+
+
+def _needless_problems(ship_entries, study_trials, variants, opts, over,
+                       manoeuvres) -> list[str]:
+    """The options of a simulated manoeuvre's job that nothing would use (``noise`` or
+    ``sample_dt`` without ``as_trial``), refused by the rule the command line refuses
+    ``--noise`` without ``--as-trial`` with (:func:`shipman.jobs.simulate.needless`).
+    Each names the key that set it; one that holds for some of the jobs only names their
+    ship and variant."""
+    found: dict[str, list[str]] = {}
+    contexts = 0
+    for label, _, own, _, sopts, spath in ship_entries:
+        trials = own if own is not None else study_trials
+        if not (manoeuvres or not trials):        # replays only: no manoeuvre is simulated
+            continue
+        for j, (vname, vopts) in enumerate(variants):
+            contexts += 1
+            merged = {**opts, **sopts, **vopts, **over}
+            sources = ((over, "command line"), (vopts, f"variants[{j}]"),
+                       (sopts, f"{spath}.options"), (opts, "options"))
+            for k, need, why in needless(merged):
+                where = next(path for mapping, path in sources if k in mapping)
+                text = needless_problem(f"{where}.{k}", f"{need}: true"
+                                        if OPTIONS["simulate"].get(need) == "bool" else need, why)
+                found.setdefault(text, []).append(
+                    f"ship {label}" + (f", variant {vname}" if vname else ""))
+    return [text if len(ctx) == contexts else f"{text} ({'; '.join(ctx)})"
+            for text, ctx in found.items()]
 
 
 def _keyed(problem: str, sources, default: str) -> str:

@@ -91,3 +91,21 @@ def test_the_cli_refuses_simulate_only_flags_with_a_trial(tmp_path):
                                  str(root / "trials" / "concealed" / "null.csv"), "--rudder", "20",
                                  "--out", str(tmp_path / "x")])
     assert r.exit_code == 2 and "--rudder" in r.output and not (tmp_path / "x").exists()
+
+
+def test_the_export_options_rule_is_one_for_flags_and_study_options():
+    """noise and sample_dt need as_trial, seed needs noise: from the options (the command
+    line) and from a mapping (a study's merged options) alike."""
+    from shipman.jobs.simulate import needless, refuse_needless
+    assert [k for k, _, _ in needless(SimulateOptions(noise="gps=1", sample_dt=2.0))] == \
+        ["noise", "sample_dt"]
+    assert needless({"noise": "gps=1", "sample_dt": 2.0, "as_trial": True}) == []
+    assert needless({"seed": 3, "as_trial": True}) == [("seed", "noise", "it seeds the noise")]
+    assert needless(SimulateOptions()) == []
+    with pytest.raises(InputError) as e:            # every one at once, as flags
+        refuse_needless(SimulateOptions(noise="gps=1", sample_dt=2.0))
+    assert e.value.problems == [
+        "--noise only applies with --as-trial (the trial log it writes); add --as-trial or "
+        "drop --noise",
+        "--sample-dt only applies with --as-trial (the trial log it writes); add --as-trial "
+        "or drop --sample-dt"]

@@ -216,3 +216,47 @@ def test_a_manoeuvre_s_problem_names_the_key_that_set_it_and_the_ship_it_is_for(
                           "manoeuvres": [{"kind": "turning", "duration_s": 60}]},
                          base=workspace, command="simulate")
     assert len(st.jobs) == 2
+
+
+@pytest.mark.parametrize("options, problem", [
+    ({"noise": "gps=1"}, "options.noise only applies with as_trial: true (the trial log it "
+                         "writes); add as_trial: true or drop options.noise"),
+    ({"sample_dt": 1.0, "as_trial": False},
+     "options.sample_dt only applies with as_trial: true (the trial log it writes); add "
+     "as_trial: true or drop options.sample_dt"),
+])
+def test_an_export_option_without_as_trial_is_refused_as_the_flag_is(workspace, options, problem):
+    """The study ignored noise and sample_dt without as_trial (no trial log, nothing
+    said), while the command line refuses --noise without --as-trial; one rule for both."""
+    data = {"ships": ["ships/tanker.yaml"], "options": options, "manoeuvres": ["turning"]}
+    with pytest.raises(InputError) as e:
+        study_from_dict(data, base=workspace, command="simulate")
+    assert e.value.problems == [problem]
+    f = write_study(workspace / "noise.yaml", **data)
+    p = run_cli("simulate", "--config", f, "--out", workspace / "run")
+    assert p.returncode == 2 and "Traceback" not in p.stderr
+    assert p.stderr.strip().splitlines() == [f"shipman: error: {f}: {problem}"]
+    assert not (workspace / "run").exists()
+
+
+def test_an_export_option_is_refused_where_the_merged_options_lack_as_trial(workspace):
+    """Merged as the jobs merge them (study, ship, variant): noise of the study's options
+    with as_trial in one variant only names the other variant; given where as_trial is,
+    it loads."""
+    data = {"ships": ["ships/tanker.yaml"], "options": {"noise": "gps=1", "duration_s": 60},
+            "variants": [{"name": "export", "as_trial": True}, {"name": "plain"}],
+            "manoeuvres": ["turning"]}
+    with pytest.raises(InputError) as e:
+        study_from_dict(data, base=workspace, command="simulate")
+    assert e.value.problems == [
+        "options.noise only applies with as_trial: true (the trial log it writes); add "
+        "as_trial: true or drop options.noise (ship ships/tanker.yaml, variant plain)"]
+    with pytest.raises(InputError) as e:
+        study_from_dict({**data, "variants": [{"name": "export", "as_trial": True},
+                                              {"name": "plain", "sample_dt": 2.0}]},
+                        base=workspace, command="simulate")
+    assert [p.split(" only")[0] for p in e.value.problems] == ["options.noise",
+                                                               "variants[1].sample_dt"]
+    ok = study_from_dict({**data, "options": {"noise": "gps=1", "as_trial": True}},
+                         base=workspace, command="simulate")
+    assert len(ok.jobs) == 2 and all(j.options["noise"] == "gps=1" for j in ok.jobs)
