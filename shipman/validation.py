@@ -6,11 +6,14 @@ style, see ``STYLE.md``).  The checkers here therefore append to a caller's
 ``problems`` list and return ``None`` for a bad value instead of raising; the
 caller raises one :class:`~shipman.errors.InputError` at the end.
 
-Numbers
+Numbers and booleans
     :func:`is_number`; :func:`check_number` (a value of a mapping, message
     wording chosen by the caller), :func:`get_number` and :func:`number_list`
     (``mapping[key]`` as the environment readers ask for it),
-    :func:`text_number` (a number written in a flag's text).
+    :func:`text_number` (a number written in a flag's text); :func:`check_bool`.
+    Text that YAML 1.1 reads as a boolean or a number (``no``, ``1:30``), text to
+    the YAML 1.2 loader, is named in their messages with what to write instead
+    (:func:`shipman.io.yamlfile.yaml11_note`).
 Keys
     :func:`did_you_mean`, :func:`unknown_key` (the message), :func:`check_keys`.
 Flag text
@@ -30,8 +33,9 @@ import numpy as np
 WATER_DENSITY = (950.0, 1100.0)
 
 from .errors import InputError
+from .io.yamlfile import yaml11_note
 
-__all__ = ["is_number", "check_number", "get_number", "number_list", "text_number",
+__all__ = ["is_number", "check_number", "check_bool", "get_number", "number_list", "text_number",
            "did_you_mean", "unknown_key", "check_keys", "split_key_values", "parse_float"]
 
 
@@ -62,13 +66,24 @@ def check_number(path: str, v, problems: list[str], lo=None, hi=None, lo_open: b
                  expected: str = "a finite number", shown: Callable = repr) -> float | None:
     """``v`` as a float if it is a finite number within the bounds, else None and a problem.
 
-    Messages: ``'<path>: expected <expected>, got <v!r>'`` and ``'<path>: must be
-    >= LO, got <shown(v)>'`` (or ``> LO``, ``<= HI``).
+    Messages: ``'<path>: expected <expected>, got <v!r>'`` (with what to write for a
+    YAML 1.1 base-60 number, ``'1:30'``) and ``'<path>: must be >= LO, got
+    <shown(v)>'`` (or ``> LO``, ``<= HI``).
     """
     if not is_number(v, finite=True):
-        problems.append(f"{path}: expected {expected}, got {v!r}")
+        problems.append(f"{path}: expected {expected}, got {v!r}{yaml11_note(v, 'number')}")
         return None
     return _within(v, f"{path}: ", shown(v), problems, lo, hi, lo_open)
+
+
+def check_bool(path: str, v, problems: list[str]) -> bool | None:
+    """``v`` if it is true or false, else None and ``'<path>: must be true or false, got
+    <v!r>'`` (with what to write for YAML 1.1's ``yes``, ``no``, ``on``, ``off``, ``y``,
+    ``n``, text to the YAML 1.2 loader)."""
+    if not isinstance(v, bool):
+        problems.append(f"{path}: must be true or false, got {v!r}{yaml11_note(v, 'bool')}")
+        return None
+    return v
 
 
 def get_number(mapping: Mapping, key: str, path: str, problems: list[str], lo=None, hi=None,

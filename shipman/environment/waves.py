@@ -121,7 +121,8 @@ import numpy as np
 from ..errors import InputError
 from ..state import IPSI, IU
 from ..physics import added_resistance as aw
-from ..validation import check_keys, get_number, text_number
+from ..io.yamlfile import yaml11_note
+from ..validation import check_bool, check_keys, get_number, text_number
 from .effect import Effect, register_effect
 from .grammar import flag_options
 
@@ -592,7 +593,10 @@ class Waves(Effect):
             v = block.get(key)
             if v is not None and not (isinstance(v, (int, float)) and not isinstance(v, bool)
                                       and math.isfinite(v) and v > 0):
-                problems.append(f"waves.{key}: must be a length > 0 [m], got {v!r}")
+                problems.append(f"waves.{key}: must be a length > 0 [m], got {v!r}"
+                                f"{yaml11_note(v, 'number')}")
+        if "finite_draught" in block:
+            check_bool("waves.finite_draught", block["finite_draught"], problems)
         if problems:
             raise InputError(problems=problems, source=ship.source)
         new.method_used = method

@@ -96,6 +96,7 @@ from ..errors import InputError
 from ..state import IPSI, IU, IV
 from ..units import KNOT
 from ..kinematics import earth_to_body, ground_velocity
+from ..io.yamlfile import yaml11_note
 from ..validation import check_keys, get_number, text_number
 from .effect import Effect, PreparedEffect, register_effect
 from .grammar import flag_options, speed_at, speed_within
@@ -377,7 +378,8 @@ def windage_from_ship(ship, overrides: Mapping | None = None) -> Windage:
             if not isinstance(v, str):
                 problems.append(f"windage.{k}: expected text, got {v!r}")
         elif not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v):
-            problems.append(f"windage.{k}: expected a number, got {v!r}")
+            problems.append(f"windage.{k}: expected a number, got {v!r}"
+                            f"{yaml11_note(v, 'number')}")
         elif k not in ("sL_m",) and v < 0:
             problems.append(f"windage.{k}: must be >= 0, got {v!r}")
         elif k in ("AF_m2", "AL_m2", "Loa_m", "CDt", "rho_air_kgpm3") and v == 0:

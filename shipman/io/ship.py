@@ -40,7 +40,7 @@ import yaml
 from ..errors import InputError
 from ..units import KNOT
 from ..validation import WATER_DENSITY, is_number
-from .yamlfile import load_yaml
+from .yamlfile import load_yaml, yaml11_note
 
 RHO_SEA = 1025.0  # [kg/m^3]
 #: no quantity in a ship file is this large in SI units (mass of a ULCC ~ 5e8 kg)
@@ -214,7 +214,8 @@ def _key(k) -> str:
 
 def _check_value(path: str, v, kind: str, problems: list[str]) -> None:
     if not is_number(v):
-        problems.append(f"{path}: expected a number, got {type(v).__name__} {v!r}")
+        problems.append(f"{path}: expected a number, got {type(v).__name__} {v!r}"
+                        f"{yaml11_note(v, 'number')}")
         return
     if not math.isfinite(v):
         problems.append(f"{path}: must be finite, got {v!r}")

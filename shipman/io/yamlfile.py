@@ -10,7 +10,13 @@ keys"):
   10.3.2 "Tag Resolution" of the core schema): ``1e3``, ``354e-7``, ``.5e3``;
   YAML 1.1, which PyYAML implements, wants a dot and a signed exponent
   (``1.0e+3``) and reads the others as text.  Integers stay integers and quoted
-  scalars stay text.
+  scalars stay text;
+* booleans and base-60 numbers as in YAML 1.2: only ``true`` and ``false`` (``True``,
+  ``TRUE``, ``False``, ``FALSE``) are booleans; YAML 1.1's other words for them
+  (``yes``, ``no``, ``on``, ``off``, ``y``, ``n``) and its sexagesimal numbers
+  (``1:30`` for 90) are text, which the checks of a key that wants a boolean or a
+  number refuse, saying what to write (:func:`yaml11_note`).  PyYAML took ``no`` for
+  false and ``1:30`` for 90 without a word.
 """
 
 from __future__ import annotations
@@ -22,13 +28,46 @@ import yaml
 
 from ..errors import InputError
 
-__all__ = ["InputLoader", "load_yaml"]
+__all__ = ["InputLoader", "load_yaml", "yaml11_note"]
 
 _MERGE_TAG = "tag:yaml.org,2002:merge"
 _FLOAT_TAG = "tag:yaml.org,2002:float"
 #: the YAML 1.2 core-schema floats that YAML 1.1 does not resolve (a dot or an exponent
 #: is required, so that integers keep resolving as integers)
 _FLOAT_12 = re.compile(r"""^[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)[eE][-+]?[0-9]+$""")
+
+
+_STR_TAG = "tag:yaml.org,2002:str"
+#: YAML 1.1's booleans that YAML 1.2 does not have (YAML 1.1 "Boolean Language-Independent
+#: Type"), each as lower, Capitalised or UPPER case, and what they meant
+_YAML11_BOOLS = {w: meaning for word, meaning in (("y", True), ("yes", True), ("on", True),
+                                                   ("n", False), ("no", False), ("off", False))
+                 for w in (word, word.capitalize(), word.upper())}
+#: YAML 1.1's base-60 integers and floats (``1:30``, ``-1:30:00.5``)
+_SEXAGESIMAL = re.compile(r"^[-+]?[0-9][0-9_]*(?::[0-5]?[0-9])+(?:\.[0-9_]*)?$")
+
+
+def yaml11_note(value, expected: str) -> str:
+    """What to write instead, for a text ``value`` that YAML 1.1 would have read as a
+    boolean (``expected`` ``"bool"``) or a number (``"number"``) but this loader, as
+    YAML 1.2, reads as text: ``" ('no' is false in YAML 1.1 only; shipman reads YAML
+    1.2: write true or false)"``, ``" ('1:30' is the base-60 number 90 in YAML 1.1
+    only; shipman reads YAML 1.2: write a decimal number)"``; else ``""``.  A check that
+    wants a boolean or a number appends it to its message."""
+    if not isinstance(value, str):
+        return ""
+    text = value.strip()
+    if expected == "bool" and text in _YAML11_BOOLS:
+        return (f" ({value!r} is {str(_YAML11_BOOLS[text]).lower()} in YAML 1.1 only; shipman "
+                f"reads YAML 1.2: write true or false)")
+    if expected == "number" and _SEXAGESIMAL.match(text):
+        sign = -1 if text.startswith("-") else 1
+        total = 0.0
+        for part in text.lstrip("+-").replace("_", "").split(":"):
+            total = 60 * total + float(part)
+        return (f" ({value!r} is the base-60 number {sign * total:.10g} in YAML 1.1 only; shipman "
+                f"reads YAML 1.2: write a decimal number)")
+    return ""
 
 
 class DuplicateKeyError(yaml.YAMLError):
@@ -40,7 +79,14 @@ class DuplicateKeyError(yaml.YAMLError):
 
 
 class InputLoader(yaml.SafeLoader):
-    """The safe loader, refusing repeated mapping keys and resolving YAML 1.2 floats."""
+    """The safe loader, refusing repeated mapping keys and resolving YAML 1.2 floats,
+    booleans and integers (module docstring)."""
+
+    def resolve(self, kind, value, implicit):
+        if (kind is yaml.ScalarNode and implicit[0]
+                and (value in _YAML11_BOOLS or _SEXAGESIMAL.match(value))):
+            return _STR_TAG                   # text in YAML 1.2
+        return super().resolve(kind, value, implicit)
 
     def construct_mapping(self, node, deep=False):
         if isinstance(node, yaml.MappingNode):

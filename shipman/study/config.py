@@ -27,12 +27,13 @@ from typing import Any, Mapping
 
 
 from ..errors import InputError
-from ..io.yamlfile import load_yaml
+from ..io.yamlfile import load_yaml, yaml11_note
 from ..jobs import JOBS
 from ..jobs.replay import ReplayOptions
 from ..jobs.simulate import SimulateOptions, needless, needless_problem
 from ..manoeuvres import Manoeuvre
-from ..validation import check_keys, check_number, did_you_mean, is_number, unknown_key
+from ..validation import (check_bool, check_keys, check_number, did_you_mean, is_number,
+                          unknown_key)
 
 COMMANDS = ("identify", "sensitivity", "simulate")
 TOP_KEYS = ("name", "command", "ships", "trials", "columns", "group", "options", "variants",
@@ -153,10 +154,7 @@ def check_value(kind, value, path: str, problems: list[str]):
             return None
         return value
     if kind == "bool":
-        if not isinstance(value, bool):
-            problems.append(f"{path}: must be true or false, got {value!r}")
-            return None
-        return value
+        return check_bool(path, value, problems)
     if kind in ("real", "positive", "fraction"):
         v = check_number(path, value, problems, lo=0.0 if kind == "positive" else None,
                          lo_open=True)
@@ -167,7 +165,8 @@ def check_value(kind, value, path: str, problems: list[str]):
     if kind in ("count", "seed"):
         low = 1 if kind == "count" else 0
         if not isinstance(value, int) or isinstance(value, bool) or value < low:
-            problems.append(f"{path}: must be a whole number >= {low}, got {value!r}")
+            problems.append(f"{path}: must be a whole number >= {low}, got {value!r}"
+                            f"{yaml11_note(value, 'number')}")
             return None
         return value
     if kind == "text":
@@ -389,7 +388,7 @@ def study_from_dict(data: Any, base=".", source: str | None = None, command: str
         problems += _manoeuvre_problems(ship_entries, study_trials, variants, opts, over,
                                         manoeuvres, data.get("manoeuvres") is not None)
         problems += _needless_problems(ship_entries, study_trials, variants, opts, over,
-                                       manoeuvres)
+                                       manoeuvres, problems)
     jobs: list[JobSpec] = []
     if not problems:
         jobs = _expand_jobs(command, group, ship_entries, study_trials, variants, opts, over,
@@ -538,13 +537,15 @@ def _manoeuvre_problems(ship_entries, study_trials, variants, opts, over, manoeu
             for text, labels in found.items()]
 
 
-def _needless_problems(ship_entries, study_trials, variants, opts, over,
-                       manoeuvres) -> list[str]:
+def _needless_problems(ship_entries, study_trials, variants, opts, over, manoeuvres,
+                       found_so_far: list[str]) -> list[str]:
     """The options of a simulated manoeuvre's job that nothing would use (``noise`` or
     ``sample_dt`` without ``as_trial``), refused by the rule the command line refuses
     ``--noise`` without ``--as-trial`` with (:func:`shipman.jobs.simulate.needless`).
     Each names the key that set it; one that holds for some of the jobs only names their
-    ship and variant."""
+    ship and variant.  A needed option refused for its own value (``as_trial: yes``,
+    among ``found_so_far``) is not blamed a second time."""
+    refused = {p.split(":")[0].rsplit(".", 1)[-1] for p in found_so_far}
     found: dict[str, list[str]] = {}
     contexts = 0
     for label, _, own, _, sopts, spath in ship_entries:
@@ -557,6 +558,8 @@ def _needless_problems(ship_entries, study_trials, variants, opts, over,
             sources = ((over, "command line"), (vopts, f"variants[{j}]"),
                        (sopts, f"{spath}.options"), (opts, "options"))
             for k, need, why in needless(merged):
+                if need in refused:
+                    continue
                 where = next(path for mapping, path in sources if k in mapping)
                 text = needless_problem(f"{where}.{k}", f"{need}: true"
                                         if OPTIONS["simulate"].get(need) == "bool" else need, why)
@@ -603,7 +606,8 @@ def _refit(raw_refit, command: str, problems: list[str]) -> dict:
             else:
                 refit[k] = list(v)
         elif not is_number(v, finite=True) or v < 0:
-            problems.append(f"{p}: must be a finite number >= 0, got {v!r}")
+            problems.append(f"{p}: must be a finite number >= 0, got {v!r}"
+                            f"{yaml11_note(v, 'number')}")
         else:
             refit[k] = float(v)
     return refit

@@ -164,6 +164,23 @@ def test_bad_tables_report_every_problem(tanker):
         Waves(1.0, 0.0, period_s=8.0).bind(ship)
 
 
+
+@pytest.mark.parametrize("value", ["no", "off", "n", "false", 0])
+def test_finite_draught_must_be_true_or_false(tanker, value):
+    """It was bool(value): 'n' or 'false' (text) turned the factor on, silently; 'no',
+    which PyYAML took for false, is text to the YAML 1.2 loader and refused as well."""
+    ship = dataclasses.replace(tanker, waves={"finite_draught": value, "method": "asymptotic"},
+                               source="ship.yaml")
+    with pytest.raises(InputError) as e:
+        Waves(3.0, 0.0, period_s=10.0).bind(ship)
+    assert str(e.value).startswith(f"ship.yaml: waves.finite_draught: must be true or false, "
+                                   f"got {value!r}")
+    assert ("write true or false" in str(e.value)) == (value in ("no", "off", "n"))
+    for ok in (True, False):
+        w = Waves(3.0, 0.0, period_s=10.0).bind(dataclasses.replace(
+            tanker, waves={"finite_draught": ok, "method": "asymptotic"}))
+        assert w.finite_draught is ok
+
 def test_spectra_integrate_to_hs_squared_over_16():
     w = np.linspace(0.01, 6.0, 60000)
     trap = getattr(np, "trapezoid", None) or getattr(np, "trapz")

@@ -100,3 +100,63 @@ def test_ship_file_coefficient_with_a_bare_exponent_is_read(tmp_path):
     (tmp_path / "s.yaml").write_text(SHIP.replace("  Lpp_m: 304.8\n", "  Lpp_m: 3048e-1\n"))
     ship = load_ship(tmp_path / "s.yaml")
     assert ship.L == pytest.approx(304.8) and ship.L == ship0.L
+
+
+@pytest.mark.parametrize("text", ["yes", "no", "on", "off", "y", "n", "Yes", "NO", "On", "OFF",
+                                  "1:30", "-1:30", "1:30:00", "190:20:30.15"])
+def test_yaml_1_1_booleans_and_base_60_numbers_are_text_as_in_yaml_1_2(tmp_path, text):
+    """PyYAML (YAML 1.1) took no for false and 1:30 for 90 without a word."""
+    got = _load(tmp_path, f"a: {text}\n{text}: 1\nl: [{text}]\n")
+    assert got == {"a": text, text: 1, "l": [text]}
+
+
+@pytest.mark.parametrize("text, value", [("true", True), ("True", True), ("TRUE", True),
+                                         ("false", False), ("False", False), ("FALSE", False),
+                                         ("!!bool yes", True), ("'12:30'", "12:30")])
+def test_true_and_false_are_the_booleans(tmp_path, text, value):
+    got = _load(tmp_path, f"a: {text}\n")["a"]
+    assert got == value and type(got) is type(value)
+
+
+def test_the_note_says_what_to_write():
+    from shipman.io.yamlfile import yaml11_note
+    assert yaml11_note("no", "bool") == (" ('no' is false in YAML 1.1 only; shipman reads "
+                                         "YAML 1.2: write true or false)")
+    assert yaml11_note("1:30", "number") == (" ('1:30' is the base-60 number 90 in YAML 1.1 "
+                                             "only; shipman reads YAML 1.2: write a decimal "
+                                             "number)")
+    assert "-5400.5" in yaml11_note("-1:30:00.5", "number")
+    for value, expected in (("no", "number"), ("1:30", "bool"), ("maybe", "bool"), (1, "number"),
+                            (True, "bool"), ("12.5", "number")):
+        assert yaml11_note(value, expected) == ""
+
+
+@pytest.mark.parametrize("old, new, key, write", [
+    ("  max_deg: 35.0\n", "  max_deg: 0:35\n", "rudder.max_deg: expected a number, got str '0:35'",
+     "write a decimal number"),
+    ("  Lpp_m: 304.8\n", "  Lpp_m: yes\n", "particulars.Lpp_m: expected a number, got str 'yes'",
+     None),
+])
+def test_cli_ship_file_with_a_yaml_1_1_value_exits_2_naming_the_key(tmp_path, old, new, key,
+                                                                     write):
+    assert old in SHIP
+    (tmp_path / "s.yaml").write_text(SHIP.replace(old, new))
+    p = _shipman("simulate", "s.yaml", "--duration", "30", "--out", "o", cwd=tmp_path)
+    assert p.returncode == 2 and not (tmp_path / "o").exists()
+    err = p.stderr.strip()
+    assert "\n" not in err and "Traceback" not in err
+    assert err.startswith(f"shipman: error: s.yaml: {key}")
+    if write:
+        assert write in err
+
+
+def test_column_map_skip_empty_rows_no_is_refused(tmp_path):
+    p = tmp_path / "map.yaml"
+    p.write_text("skip_empty_rows: no\ny_m: y\n")
+    with pytest.raises(InputError) as err:
+        load_column_map(p)
+    assert str(err.value) == (f"{p}: skip_empty_rows: must be true or false, got 'no' ('no' is "
+                              f"false in YAML 1.1 only; shipman reads YAML 1.2: write true or "
+                              f"false)")
+    p.write_text("skip_empty_rows: false\ny_m: y\n")           # a header named y stays y
+    assert load_column_map(p)["columns"]["y_m"]["column"] == "y"

@@ -260,3 +260,32 @@ def test_an_export_option_is_refused_where_the_merged_options_lack_as_trial(work
     ok = study_from_dict({**data, "options": {"noise": "gps=1", "as_trial": True}},
                          base=workspace, command="simulate")
     assert len(ok.jobs) == 2 and all(j.options["noise"] == "gps=1" for j in ok.jobs)
+
+
+def test_yaml_1_1_booleans_and_base_60_numbers_are_refused_with_what_to_write(workspace):
+    """PyYAML took per_trial: no for false and duration_s: 1:30 for 90 without a word;
+    the YAML 1.2 loader reads them as text, and each key says what to write."""
+    f = workspace / "yaml11.yaml"
+    f.write_text("ships: [ships/tanker.yaml]\nseed: 1:00\n"
+                 "options: {as_trial: yes, check_imo: off, duration_s: 1:30, noise: gps=1}\n"
+                 "manoeuvres: [{kind: turning, rudder_deg: 0:35}]\n")
+    with pytest.raises(InputError) as e:
+        load_study(f, command="simulate")
+    bool_note = "in YAML 1.1 only; shipman reads YAML 1.2: write true or false)"
+    number_note = "in YAML 1.1 only; shipman reads YAML 1.2: write a decimal number)"
+    assert e.value.problems == [
+        f"seed: must be a whole number >= 0, got '1:00' ('1:00' is the base-60 number 60 "
+        f"{number_note}",
+        f"options.as_trial: must be true or false, got 'yes' ('yes' is true {bool_note}",
+        f"options.check_imo: must be true or false, got 'off' ('off' is false {bool_note}",
+        f"options.duration_s: expected a finite number, got '1:30' ('1:30' is the base-60 "
+        f"number 90 {number_note}",
+        f"manoeuvres[0].rudder_deg: expected a finite number, got '0:35' ('0:35' is the base-60 "
+        f"number 35 {number_note}"]            # not also: noise needs as_trial
+    p = run_cli("simulate", "--config", f, "--out", workspace / "run")
+    assert p.returncode == 2 and "Traceback" not in p.stderr
+    assert len(p.stderr.strip().splitlines()) == 1 and str(f) in p.stderr
+    assert not (workspace / "run").exists()
+    f.write_text("ships: [ships/tanker.yaml]\noptions: {as_trial: true, check_imo: false, "
+                 "duration_s: 90, noise: gps=1}\nmanoeuvres: [{kind: turning, rudder_deg: 35}]\n")
+    assert load_study(f, command="simulate").jobs[0].options["as_trial"] is True

@@ -68,8 +68,9 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from ...errors import InputError
-from ...validation import check_keys, check_number, did_you_mean, is_number, unknown_key
-from ..yamlfile import load_yaml
+from ...validation import (check_bool, check_keys, check_number, did_you_mean, is_number,
+                           unknown_key)
+from ..yamlfile import load_yaml, yaml11_note
 from .contract import CANONICAL, FRAMES, UNITS, norm_unit
 
 __all__ = ["validate_column_map", "load_column_map", "find_sidecar", "resolve_column_map"]
@@ -124,7 +125,8 @@ def _validate_entry(canon: str, entry, path: str, problems: list[str]) -> dict |
     if "offset" in entry:
         o = entry["offset"]
         if not is_number(o, finite=True):
-            problems.append(f"{path}.offset: expected a finite number (in source units), got {o!r}")
+            problems.append(f"{path}.offset: expected a finite number (in source units), got "
+                            f"{o!r}{yaml11_note(o, 'number')}")
         else:
             out["offset"] = float(o)
     if "frame" in entry:
@@ -347,11 +349,9 @@ def _validate_options(data: Mapping, problems: list[str]) -> dict:
         else:
             options["comment"] = c
     if "skip_empty_rows" in data:
-        if not isinstance(data["skip_empty_rows"], bool):
-            problems.append(f"skip_empty_rows: must be true or false, "
-                            f"got {data['skip_empty_rows']!r}")
-        else:
-            options["skip_empty_rows"] = data["skip_empty_rows"]
+        v = check_bool("skip_empty_rows", data["skip_empty_rows"], problems)
+        if v is not None:
+            options["skip_empty_rows"] = v
     return options
 
 
