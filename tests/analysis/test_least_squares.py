@@ -44,3 +44,59 @@ def test_cluster_robust_covariance_without_correlation_is_the_plain_one():
     # one cluster: no between-cluster information, the score sum is zero at the optimum
     one = cluster_robust_covariance(J, r, np.zeros(r.size, int))
     assert np.allclose(one, 0.0, atol=1e-12 * np.abs(plain).max())
+
+
+class _Valley:
+    """Extended Rosenbrock residuals (a narrow curved valley, width 1/a) in units of a
+    noise sigma of 0.01, with 2000 residuals at the noise so that the reduced
+    chi-square is about 1 at the optimum (1, ..., 1), as for a fit to a trial log."""
+
+    def __init__(self, n=4, a=100.0):
+        self.n, self.a = n, a
+        self.scale = np.ones(n)
+        self.lower, self.upper = np.full(n, -10.0), np.full(n, 10.0)
+        self.simulations = 0
+
+    def residuals(self, x):
+        core = np.concatenate([self.a * (x[1:] - x[:-1] ** 2), 1.0 - x])
+        return np.concatenate([100.0 * core, np.ones(2000)])
+
+    def jacobian(self, x):
+        n = self.n
+        J = np.zeros((2 * n - 1, n))
+        for i in range(n - 1):
+            J[i, i], J[i, i + 1] = -2.0 * self.a * x[i], self.a
+        J[n - 1:, :] = -np.eye(n)
+        return np.vstack([100.0 * J, np.zeros((2000, n))])
+
+    def evaluate(self, requests):
+        from shipman.analysis.problem import Evaluation
+        self.simulations += 1
+        out = []
+        for q in requests:
+            cols = None if q.columns is None else np.asarray(q.columns)
+            J = None if cols is None else self.jacobian(q.x)[:, cols]
+            out.append(Evaluation(x=q.x, r=self.residuals(q.x), J=J, columns=cols, trials=[],
+                                  states={}))
+        return out
+
+
+def _solve_valley():
+    import shipman.analysis.least_squares as LS
+    problem = _Valley()
+    task = LS.Task(np.array([-1.2, 1.0, -1.2, 1.0]), np.arange(4), max_iterations=300)
+    LS.solve_lockstep(problem, [task])
+    return task, problem.simulations
+
+
+def test_geodesic_acceleration_follows_a_curved_valley_in_fewer_iterations(monkeypatch):
+    """Transtrum & Sethna (2012): damped Gauss-Newton steps along a narrow curved valley
+    gain a little each; the accelerated step follows the bend.  Both reach the optimum."""
+    import shipman.analysis.least_squares as LS
+    accelerated, sims_accelerated = _solve_valley()
+    monkeypatch.setattr(LS, "ACCELERATE_BELOW", -1.0)      # never accelerate
+    plain, sims_plain = _solve_valley()
+    for t in (accelerated, plain):
+        assert t.success and np.allclose(t.x, 1.0, atol=1e-3), (t.x, t.message)
+    assert accelerated.iterations < 0.5 * plain.iterations, (accelerated.iterations, plain.iterations)
+    assert sims_accelerated < 0.7 * sims_plain, (sims_accelerated, sims_plain)
