@@ -16,7 +16,10 @@ keys"):
   (``yes``, ``no``, ``on``, ``off``, ``y``, ``n``) and its sexagesimal numbers
   (``1:30`` for 90) are text, which the checks of a key that wants a boolean or a
   number refuse, saying what to write (:func:`yaml11_note`).  PyYAML took ``no`` for
-  false and ``1:30`` for 90 without a word.
+  false and ``1:30`` for 90 without a word;
+* integers as in YAML 1.2's core schema: ``045`` is 45 (YAML 1.1 read a leading zero as
+  octal: a heading of 045 became 37), ``0o17`` octal and ``0x1F`` hexadecimal; YAML
+  1.1's binary ``0b101`` and digit groups ``1_000`` (``1_000.5``) are text.
 """
 
 from __future__ import annotations
@@ -45,6 +48,13 @@ _YAML11_BOOLS = {w: meaning for word, meaning in (("y", True), ("yes", True), ("
                  for w in (word, word.capitalize(), word.upper())}
 #: YAML 1.1's base-60 integers and floats (``1:30``, ``-1:30:00.5``)
 _SEXAGESIMAL = re.compile(r"^[-+]?[0-9][0-9_]*(?::[0-5]?[0-9])+(?:\.[0-9_]*)?$")
+_INT_TAG = "tag:yaml.org,2002:int"
+#: the YAML 1.2 core schema's integers (YAML 1.2.2 spec, 10.3.2): decimal (leading zeros
+#: allowed), 0o octal, 0x hexadecimal
+_INT_12 = re.compile(r"^(?:[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+)$")
+#: YAML 1.1 numbers that YAML 1.2 does not have besides the base-60 ones: binary, and
+#: digit groups with underscores
+_NUMBER_11 = re.compile(r"^[-+]?(?:0b[0-1_]+|[0-9][0-9_]*_[0-9_]*(?:\.[0-9_]*)?)$")
 
 
 def yaml11_note(value, expected: str) -> str:
@@ -83,10 +93,21 @@ class InputLoader(yaml.SafeLoader):
     booleans and integers (module docstring)."""
 
     def resolve(self, kind, value, implicit):
-        if (kind is yaml.ScalarNode and implicit[0]
-                and (value in _YAML11_BOOLS or _SEXAGESIMAL.match(value))):
-            return _STR_TAG                   # text in YAML 1.2
+        if kind is yaml.ScalarNode and implicit[0]:
+            if value in _YAML11_BOOLS or _SEXAGESIMAL.match(value) or _NUMBER_11.match(value):
+                return _STR_TAG               # text in YAML 1.2
+            if _INT_12.match(value):
+                return _INT_TAG
         return super().resolve(kind, value, implicit)
+
+    def construct_yaml_int(self, node):
+        """A YAML 1.2 core-schema integer (``_INT_12``): ``045`` is 45, not octal."""
+        text = self.construct_scalar(node)
+        if text.startswith("0o"):
+            return int(text[2:], 8)
+        if text.startswith("0x"):
+            return int(text[2:], 16)
+        return int(text, 10)
 
     def construct_mapping(self, node, deep=False):
         if isinstance(node, yaml.MappingNode):
@@ -107,6 +128,7 @@ class InputLoader(yaml.SafeLoader):
 
 
 InputLoader.add_implicit_resolver(_FLOAT_TAG, _FLOAT_12, list("-+0123456789."))
+InputLoader.add_constructor(_INT_TAG, InputLoader.construct_yaml_int)
 
 
 def load_yaml(path, what: str):

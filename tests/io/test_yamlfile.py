@@ -65,6 +65,16 @@ def test_integers_stay_integers_and_text_stays_text(tmp_path, text, value):
     assert got == value and type(got) is type(value)
 
 
+@pytest.mark.parametrize("text, value", [
+    ("045", 45), ("-007", -7), ("+12", 12), ("0o17", 15), ("0x1F", 31), ("0", 0),
+    ("1_000", "1_000"), ("0b101", "0b101"), ("1_000.5", "1_000.5"), ("0.5", 0.5), ("-0.0", -0.0),
+])
+def test_integers_as_in_yaml_1_2_a_leading_zero_is_not_octal(tmp_path, text, value):
+    """PyYAML (YAML 1.1) read heading_deg: 045 as 37 without a word."""
+    got = _load(tmp_path, f"a: {text}\n")["a"]
+    assert got == value and type(got) is type(value)
+
+
 def test_nan_is_still_a_float(tmp_path):
     assert math.isnan(_load(tmp_path, "a: .nan\n")["a"])
 
