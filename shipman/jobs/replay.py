@@ -37,9 +37,32 @@ def run(ship, trial, options: ReplayOptions, *, columns=None, out=None, argv=Non
                          from_execute=o.from_execute, segment_s=o.segment_s)
 
 
+def simulate_only(values) -> list[str]:
+    """The options of ``values`` (a mapping of simulate option names, or the options)
+    given, not at their defaults, that a replay does not take (:class:`ReplayOptions`):
+    those only a simulated manoeuvre uses (``rudder_deg``, ``as_trial``, ``noise``,
+    ``check_imo``, ...).  The one home of the rule; the command line
+    (:func:`refuse_simulate_only`) and a study file whose ship only replays trial logs
+    (:mod:`shipman.study.config`) both refuse what it finds."""
+    options = (values if isinstance(values, SimulateOptions)
+               else SimulateOptions.from_mapping(dict(values)))
+    return options.names_not_in(ReplayOptions)
+
+
+def simulate_only_problem(given: list[str], replay: str, instead: str) -> str:
+    """The message of the options :func:`simulate_only` finds, ``given`` as the caller
+    spells them (flags, a study's key paths); ``replay`` what is replayed, ``instead``
+    the other way out than dropping them."""
+    one = len(given) == 1
+    return (f"{', '.join(given)}: not used by a replay of {replay} "
+            f"({'it sets' if one else 'they set'} up a simulated manoeuvre); "
+            f"drop {'it' if one else 'them'} or {instead}")
+
+
 def refuse_simulate_only(options: SimulateOptions) -> None:
-    """A replay refuses the options only a simulated manoeuvre uses."""
-    given = options.flags_not_in(ReplayOptions)
+    """A replay of --trial refuses the options only a simulated manoeuvre uses
+    (:func:`simulate_only`), every such flag in one line."""
+    flag = {f.name: spec.primary for f, spec in SimulateOptions.specs()}
+    given = [flag[k] for k in simulate_only(options)]
     if given:
-        raise InputError(f"{', '.join(given)}: not used by a replay of --trial (they set up a "
-                         f"simulated manoeuvre)")
+        raise InputError(simulate_only_problem(given, "--trial", "simulate without --trial"))

@@ -108,12 +108,16 @@ class JobOptions:
         d = self.defaults()
         return {k: getattr(self, k) for k in d if getattr(self, k) != d[k]}
 
-    def flags_not_in(self, other: type) -> list[str]:
-        """The flags of the options given here (not at their defaults) that the
-        options class ``other`` does not take."""
+    def names_not_in(self, other: type) -> list[str]:
+        """The options given here (not at their defaults) that the options class
+        ``other`` does not take."""
         theirs = set(other.names())
+        return [k for k in self.given() if k not in theirs]
+
+    def flags_not_in(self, other: type) -> list[str]:
+        """The flags of :meth:`names_not_in`."""
         specs = dict((f.name, s) for f, s in self.specs())
-        return [specs[k].primary for k in self.given() if k not in theirs]
+        return [specs[k].primary for k in self.names_not_in(other)]
 
     def to_argv(self) -> list[str]:
         """The flags that set these options (those that differ from the defaults)."""

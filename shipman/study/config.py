@@ -29,7 +29,7 @@ from typing import Any, Mapping
 from ..errors import InputError
 from ..io.yamlfile import load_yaml, yaml11_note
 from ..jobs import JOBS
-from ..jobs.replay import ReplayOptions
+from ..jobs.replay import ReplayOptions, simulate_only, simulate_only_problem
 from ..jobs.simulate import SimulateOptions, needless, needless_problem
 from ..manoeuvres import Manoeuvre
 from ..validation import (check_bool, check_keys, check_number, did_you_mean, is_number,
@@ -389,6 +389,8 @@ def study_from_dict(data: Any, base=".", source: str | None = None, command: str
                                         manoeuvres, data.get("manoeuvres") is not None)
         problems += _needless_problems(ship_entries, study_trials, variants, opts, over,
                                        manoeuvres, problems)
+        problems += _replay_only_problems(ship_entries, study_trials, variants, opts, over,
+                                          manoeuvres)
     jobs: list[JobSpec] = []
     if not problems:
         jobs = _expand_jobs(command, group, ship_entries, study_trials, variants, opts, over,
@@ -555,18 +557,63 @@ def _needless_problems(ship_entries, study_trials, variants, opts, over, manoeuv
         for j, (vname, vopts) in enumerate(variants):
             contexts += 1
             merged = {**opts, **sopts, **vopts, **over}
-            sources = ((over, "command line"), (vopts, f"variants[{j}]"),
-                       (sopts, f"{spath}.options"), (opts, "options"))
+            sources = _sources(opts, sopts, spath, j, vopts, over)
             for k, need, why in needless(merged):
                 if need in refused:
                     continue
-                where = next(path for mapping, path in sources if k in mapping)
-                text = needless_problem(f"{where}.{k}", f"{need}: true"
+                text = needless_problem(_set_by(k, sources), f"{need}: true"
                                         if OPTIONS["simulate"].get(need) == "bool" else need, why)
                 found.setdefault(text, []).append(
                     f"ship {label}" + (f", variant {vname}" if vname else ""))
     return [text if len(ctx) == contexts else f"{text} ({'; '.join(ctx)})"
             for text, ctx in found.items()]
+
+
+def _replay_only_problems(ship_entries, study_trials, variants, opts, over,
+                          manoeuvres) -> list[str]:
+    """The options only a simulated manoeuvre uses (``rudder_deg``, ``as_trial``,
+    ``noise``, ...) set where no job simulates one: the ships whose jobs only replay
+    their trial logs (trials, no ``manoeuvres``).  Refused by the rule the command line
+    refuses ``--trial LOG --noise`` with (:func:`shipman.jobs.replay.simulate_only`), in
+    the options each job is given once merged; a key that some job simulating a
+    manoeuvre takes is used.  Each names the key that set it and, when it reaches only
+    some of the jobs, their ship and variant."""
+    unused: dict[str, list[str]] = {}
+    used: set[str] = set()
+    contexts = 0
+    for label, _, own, _, sopts, spath in ship_entries:
+        trials = own if own is not None else study_trials
+        replays_only = bool(trials) and not manoeuvres
+        for j, (vname, vopts) in enumerate(variants):
+            contexts += 1
+            sources = _sources(opts, sopts, spath, j, vopts, over)
+            for k in simulate_only({**opts, **sopts, **vopts, **over}):
+                where = _set_by(k, sources)
+                if not replays_only:
+                    used.add(where)
+                else:
+                    unused.setdefault(where, []).append(
+                        f"ship {label}" + (f", variant {vname}" if vname else ""))
+    problems = []
+    for where, ctx in unused.items():
+        if where in used:
+            continue
+        text = simulate_only_problem([where], "trial logs",
+                                     "list manoeuvres: to simulate beside the replays")
+        problems.append(text if len(ctx) == contexts else f"{text} ({'; '.join(ctx)})")
+    return problems
+
+
+def _sources(opts, sopts, spath, j, vopts, over) -> tuple:
+    """``(mapping, key path)`` of a job's options, the one that wins first (command
+    line, variant, ship entry, study), as :func:`_expand_jobs` merges them."""
+    return ((over, "command line"), (vopts, f"variants[{j}]"), (sopts, f"{spath}.options"),
+            (opts, "options"))
+
+
+def _set_by(key: str, sources) -> str:
+    """The key path that set ``key`` in a job's merged options (:func:`_sources`)."""
+    return next(f"{path}.{key}" for mapping, path in sources if key in mapping)
 
 
 def _keyed(problem: str, sources, default: str) -> str:

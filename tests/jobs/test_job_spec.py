@@ -93,6 +93,23 @@ def test_the_cli_refuses_simulate_only_flags_with_a_trial(tmp_path):
     assert r.exit_code == 2 and "--rudder" in r.output and not (tmp_path / "x").exists()
 
 
+def test_a_replay_s_refusal_says_what_to_do_and_takes_a_study_s_mapping():
+    """One rule (simulate_only) for the flags and a study's merged options; the
+    message names every flag and says what to do."""
+    from shipman.jobs.replay import simulate_only
+    assert simulate_only({"noise": "gps=1", "depth_m": 30.0, "heading_deg": 0}) == ["noise"]
+    assert simulate_only(SimulateOptions(noise="gps=1", depth_m=30.0)) == ["noise"]
+    assert simulate_only({"as_trial": False, "current": "0.5@070"}) == []
+    with pytest.raises(InputError) as e:
+        refuse_simulate_only(SimulateOptions(noise="gps=1"))
+    assert str(e.value) == ("--noise: not used by a replay of --trial (it sets up a simulated "
+                            "manoeuvre); drop it or simulate without --trial")
+    with pytest.raises(InputError) as e:
+        refuse_simulate_only(SimulateOptions(rudder_deg=20.0, as_trial=True))
+    assert str(e.value) == ("--rudder, --as-trial: not used by a replay of --trial (they set "
+                            "up a simulated manoeuvre); drop them or simulate without --trial")
+
+
 def test_the_export_options_rule_is_one_for_flags_and_study_options():
     """noise and sample_dt need as_trial, seed needs noise: from the options (the command
     line) and from a mapping (a study's merged options) alike."""

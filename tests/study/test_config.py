@@ -289,3 +289,96 @@ def test_yaml_1_1_booleans_and_base_60_numbers_are_refused_with_what_to_write(wo
     f.write_text("ships: [ships/tanker.yaml]\noptions: {as_trial: true, check_imo: false, "
                  "duration_s: 90, noise: gps=1}\nmanoeuvres: [{kind: turning, rudder_deg: 35}]\n")
     assert load_study(f, command="simulate").jobs[0].options["as_trial"] is True
+
+
+def _replay_problem(key: str, ships: str = "") -> str:
+    return (f"{key}: not used by a replay of trial logs (it sets up a simulated manoeuvre); "
+            f"drop it or list manoeuvres: to simulate beside the replays{ships}")
+
+
+@pytest.mark.parametrize("options, keys", [
+    ({"noise": "gps=1", "as_trial": True}, ["as_trial", "noise"]),
+    ({"sample_dt": 2.0}, ["sample_dt"]),
+    ({"rudder_deg": 20, "kind": "zigzag", "dt_s": 1.0}, ["kind", "rudder_deg", "dt_s"]),
+    ({"check_imo": True}, ["check_imo"]),
+])
+def test_a_study_that_only_replays_refuses_what_only_a_simulation_uses(workspace, options, keys):
+    """Trials and no manoeuvres: every job replays a log, and the study dropped noise,
+    as_trial, rudder_deg, ... without a word, while the command line refuses them with
+    --trial; one rule for both, each key named, nothing written."""
+    data = {"ships": ["ships/tanker.yaml"], "trials": ["trials/turn0.csv"], "options": options}
+    with pytest.raises(InputError) as e:
+        study_from_dict(data, base=workspace, command="simulate")
+    assert e.value.problems == [_replay_problem(f"options.{k}") for k in keys]
+    f = write_study(workspace / "replay.yaml", **data)
+    p = run_cli("simulate", "--config", f, "--out", workspace / "run")
+    assert p.returncode == 2 and "Traceback" not in p.stderr
+    assert p.stderr.strip().splitlines() == [
+        f"shipman: error: {f}: " + "; ".join(_replay_problem(f"options.{k}") for k in keys)]
+    assert not (workspace / "run").exists()
+    assert not list(workspace.glob(".*.study"))
+
+
+def test_a_replay_only_option_names_the_ship_entry_variant_or_command_line(workspace):
+    data = {"ships": [{"path": "ships/tanker.yaml", "options": {"as_trial": True}}],
+            "trials": ["trials/turn0.csv"], "variants": [{"name": "a", "hold_s": 30}, {"name": "b"}]}
+    with pytest.raises(InputError) as e:
+        study_from_dict(data, base=workspace, command="simulate", overrides={"rudder_deg": 10.0})
+    assert e.value.problems == [
+        _replay_problem("command line.rudder_deg"),
+        _replay_problem("variants[0].hold_s", " (ship ships/tanker.yaml, variant a)"),
+        _replay_problem("ships[0].options.as_trial")]
+    f = write_study(workspace / "replay.yaml", **{**data, "variants": [{"name": "a"}]})
+    p = run_cli("simulate", "--config", f, "--rudder", "10", "--out", workspace / "run")
+    assert p.returncode == 2 and "Traceback" not in p.stderr
+    assert p.stderr.strip().splitlines() == [
+        f"shipman: error: {f}: {_replay_problem('command line.rudder_deg')}; "
+        f"{_replay_problem('ships[0].options.as_trial')}"]
+    assert not (workspace / "run").exists()
+
+
+def test_what_a_replay_takes_and_what_a_simulated_manoeuvre_uses_still_load(workspace):
+    """depth_m and the environment are a replay's; an option at its default (as_trial:
+    false, heading_deg: 0) sets nothing, as a flag left at its default; with manoeuvres
+    (or a ship without trials, which simulates) a simulate-only option is used."""
+    replay = {"ships": ["ships/tanker.yaml"], "trials": ["trials/turn0.csv"],
+              "options": {"depth_m": 40.0, "current": "0.5@070", "as_trial": False,
+                          "heading_deg": 0}}
+    st = study_from_dict(replay, base=workspace, command="simulate")
+    assert [(j.command, j.options) for j in st.jobs] == [
+        ("replay", {"depth_m": 40.0, "current": "0.5@070"})]
+    both = study_from_dict({**replay, "options": {"rudder_deg": 20, "as_trial": True},
+                            "manoeuvres": [{"kind": "turning", "duration_s": 60}]},
+                           base=workspace, command="simulate")
+    assert [j.command for j in both.jobs] == ["simulate", "replay"]
+    assert both.jobs[0].options["rudder_deg"] == 20 and both.jobs[1].options == {}
+    # one ship simulates (no trials of its own), the other replays its own: the study's
+    # rudder_deg is used; the replaying ship's own is not, and says which ship
+    (workspace / "ships" / "other.yaml").write_bytes((workspace / "ships" / "tanker.yaml").read_bytes())
+    mixed = {"ships": ["ships/tanker.yaml",
+                       {"path": "ships/other.yaml", "trials": ["trials/turn1.csv"]}],
+             "options": {"rudder_deg": 20, "duration_s": 60}}
+    st = study_from_dict(mixed, base=workspace, command="simulate")
+    assert [j.command for j in st.jobs] == ["simulate", "replay"]
+    mixed["ships"][1]["options"] = {"check_imo": True}
+    with pytest.raises(InputError) as e:
+        study_from_dict(mixed, base=workspace, command="simulate")
+    assert e.value.problems == [_replay_problem("ships[1].options.check_imo",
+                                                " (ship ships/other.yaml)")]
+
+
+def test_a_study_refuses_for_a_replay_what_the_command_line_refuses(workspace):
+    """The same options found from the flags and from a study's merged options."""
+    from shipman.jobs.replay import simulate_only
+    from shipman.jobs.simulate import SimulateOptions
+    from shipman.study.config import OPTIONS
+    values = {"rudder_deg": 20.0, "noise": "gps=1", "depth_m": 30.0, "wind": "10@090",
+              "as_trial": True, "check_imo": True, "dt_s": 1.0}
+    assert set(values) <= set(OPTIONS["simulate"])
+    refused = simulate_only(SimulateOptions(**values))
+    assert refused == simulate_only(values) == ["rudder_deg", "dt_s", "as_trial", "noise",
+                                                 "check_imo"]
+    with pytest.raises(InputError) as e:
+        study_from_dict({"ships": ["ships/tanker.yaml"], "trials": ["trials/turn0.csv"],
+                         "options": values}, base=workspace, command="simulate")
+    assert [p.split(":")[0] for p in e.value.problems] == [f"options.{k}" for k in refused]
