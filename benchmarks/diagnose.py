@@ -187,7 +187,7 @@ def print_results(results: dict, budgets: dict, label: str, truth: dict) -> None
                 names.append(st["stage"])
     if not names:
         return
-    print(f"\nSplit by stage (wall seconds / batched simulations):\n")
+    print("\nSplit by stage (wall seconds / batched simulations):\n")
     print("| case | " + " | ".join(names) + " |")
     print("|---|" + "---|" * len(names))
     for name, row in results.items():

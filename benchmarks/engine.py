@@ -24,7 +24,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from shipman.engine import Actuators, default_dt, servo_path, simulate  # noqa: E402
+from shipman.engine import Actuators, default_dt, simulate  # noqa: E402
 from shipman.io.ship import load_ship  # noqa: E402
 from shipman.models import IDELTA, IN, IU, IX, IY, N_STATES, get_model  # noqa: E402
 from shipman.programs import Constant  # noqa: E402

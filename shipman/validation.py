@@ -13,7 +13,7 @@ Numbers and booleans
     :func:`text_number` (a number written in a flag's text); :func:`check_bool`.
     Text that YAML 1.1 reads as a boolean or a number (``no``, ``1:30``), text to
     the YAML 1.2 loader, is named in their messages with what to write instead
-    (:func:`shipman.io.yamlfile.yaml11_note`).
+    (:func:`yaml11_note`).
 Keys
     :func:`did_you_mean`, :func:`unknown_key` (the message), :func:`check_keys`.
 Flag text
@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import re
 from typing import Callable, Iterable, Mapping
 
 import numpy as np
@@ -33,10 +34,47 @@ import numpy as np
 WATER_DENSITY = (950.0, 1100.0)
 
 from .errors import InputError
-from .io.yamlfile import yaml11_note
 
 __all__ = ["is_number", "check_number", "check_bool", "get_number", "number_list", "text_number",
-           "did_you_mean", "unknown_key", "check_keys", "split_key_values", "parse_float"]
+           "yaml11_note", "did_you_mean", "unknown_key", "check_keys", "split_key_values",
+           "parse_float"]
+
+
+# ---------------------------------------------------------------------------
+# YAML 1.1 values read as text
+# ---------------------------------------------------------------------------
+
+#: YAML 1.1's booleans that YAML 1.2 does not have (YAML 1.1 "Boolean Language-Independent
+#: Type"), each as lower, Capitalised or UPPER case, and what they meant
+YAML11_BOOLS = {w: meaning for word, meaning in (("y", True), ("yes", True), ("on", True),
+                                                  ("n", False), ("no", False), ("off", False))
+                for w in (word, word.capitalize(), word.upper())}
+#: YAML 1.1's base-60 integers and floats (``1:30``, ``-1:30:00.5``)
+SEXAGESIMAL = re.compile(r"^[-+]?[0-9][0-9_]*(?::[0-5]?[0-9])+(?:\.[0-9_]*)?$")
+
+
+def yaml11_note(value, expected: str) -> str:
+    """What to write instead, for a text ``value`` that YAML 1.1 would have read as a
+    boolean (``expected`` ``"bool"``) or a number (``"number"``) but shipman's loader
+    (:class:`shipman.io.yamlfile.InputLoader`), as YAML 1.2, reads as text:
+    ``" ('no' is false in YAML 1.1 only; shipman reads YAML 1.2: write true or false)"``,
+    ``" ('1:30' is the base-60 number 90 in YAML 1.1 only; shipman reads YAML 1.2: write
+    a decimal number)"``; else ``""``.  A check that wants a boolean or a number appends
+    it to its message."""
+    if not isinstance(value, str):
+        return ""
+    text = value.strip()
+    if expected == "bool" and text in YAML11_BOOLS:
+        return (f" ({value!r} is {str(YAML11_BOOLS[text]).lower()} in YAML 1.1 only; shipman "
+                f"reads YAML 1.2: write true or false)")
+    if expected == "number" and SEXAGESIMAL.match(text):
+        sign = -1 if text.startswith("-") else 1
+        total = 0.0
+        for part in text.lstrip("+-").replace("_", "").split(":"):
+            total = 60 * total + float(part)
+        return (f" ({value!r} is the base-60 number {sign * total:.10g} in YAML 1.1 only; shipman "
+                f"reads YAML 1.2: write a decimal number)")
+    return ""
 
 
 # ---------------------------------------------------------------------------

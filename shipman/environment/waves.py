@@ -121,8 +121,7 @@ import numpy as np
 from ..errors import InputError
 from ..state import IPSI, IU
 from ..physics import added_resistance as aw
-from ..io.yamlfile import yaml11_note
-from ..validation import check_bool, check_keys, get_number, text_number
+from ..validation import check_bool, check_keys, get_number, text_number, yaml11_note
 from .effect import Effect, register_effect
 from .grammar import flag_options
 

@@ -96,8 +96,7 @@ from ..errors import InputError
 from ..state import IPSI, IU, IV
 from ..units import KNOT
 from ..kinematics import earth_to_body, ground_velocity
-from ..io.yamlfile import yaml11_note
-from ..validation import check_keys, get_number, text_number
+from ..validation import check_keys, get_number, text_number, yaml11_note
 from .effect import Effect, PreparedEffect, register_effect
 from .grammar import flag_options, speed_at, speed_within
 

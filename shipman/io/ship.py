@@ -39,8 +39,8 @@ import yaml
 
 from ..errors import InputError
 from ..units import KNOT
-from ..validation import WATER_DENSITY, is_number
-from .yamlfile import load_yaml, yaml11_note
+from ..validation import WATER_DENSITY, is_number, yaml11_note
+from .yamlfile import load_yaml
 
 RHO_SEA = 1025.0  # [kg/m^3]
 #: no quantity in a ship file is this large in SI units (mass of a ULCC ~ 5e8 kg)

@@ -15,8 +15,8 @@ keys"):
   ``TRUE``, ``False``, ``FALSE``) are booleans; YAML 1.1's other words for them
   (``yes``, ``no``, ``on``, ``off``, ``y``, ``n``) and its sexagesimal numbers
   (``1:30`` for 90) are text, which the checks of a key that wants a boolean or a
-  number refuse, saying what to write (:func:`yaml11_note`).  PyYAML took ``no`` for
-  false and ``1:30`` for 90 without a word;
+  number refuse, saying what to write (:func:`shipman.validation.yaml11_note`).
+  PyYAML took ``no`` for false and ``1:30`` for 90 without a word;
 * integers as in YAML 1.2's core schema: ``045`` is 45 (YAML 1.1 read a leading zero as
   octal: a heading of 045 became 37), ``0o17`` octal and ``0x1F`` hexadecimal; YAML
   1.1's binary ``0b101`` and digit groups ``1_000`` (``1_000.5``) are text.
@@ -30,8 +30,9 @@ from pathlib import Path
 import yaml
 
 from ..errors import InputError
+from ..validation import SEXAGESIMAL, YAML11_BOOLS
 
-__all__ = ["InputLoader", "load_yaml", "yaml11_note"]
+__all__ = ["InputLoader", "load_yaml"]
 
 _MERGE_TAG = "tag:yaml.org,2002:merge"
 _FLOAT_TAG = "tag:yaml.org,2002:float"
@@ -41,13 +42,6 @@ _FLOAT_12 = re.compile(r"""^[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)[eE][-+]?[0-9]+
 
 
 _STR_TAG = "tag:yaml.org,2002:str"
-#: YAML 1.1's booleans that YAML 1.2 does not have (YAML 1.1 "Boolean Language-Independent
-#: Type"), each as lower, Capitalised or UPPER case, and what they meant
-_YAML11_BOOLS = {w: meaning for word, meaning in (("y", True), ("yes", True), ("on", True),
-                                                   ("n", False), ("no", False), ("off", False))
-                 for w in (word, word.capitalize(), word.upper())}
-#: YAML 1.1's base-60 integers and floats (``1:30``, ``-1:30:00.5``)
-_SEXAGESIMAL = re.compile(r"^[-+]?[0-9][0-9_]*(?::[0-5]?[0-9])+(?:\.[0-9_]*)?$")
 _INT_TAG = "tag:yaml.org,2002:int"
 #: the YAML 1.2 core schema's integers (YAML 1.2.2 spec, 10.3.2): decimal (leading zeros
 #: allowed), 0o octal, 0x hexadecimal
@@ -55,29 +49,6 @@ _INT_12 = re.compile(r"^(?:[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+)$")
 #: YAML 1.1 numbers that YAML 1.2 does not have besides the base-60 ones: binary, and
 #: digit groups with underscores
 _NUMBER_11 = re.compile(r"^[-+]?(?:0b[0-1_]+|[0-9][0-9_]*_[0-9_]*(?:\.[0-9_]*)?)$")
-
-
-def yaml11_note(value, expected: str) -> str:
-    """What to write instead, for a text ``value`` that YAML 1.1 would have read as a
-    boolean (``expected`` ``"bool"``) or a number (``"number"``) but this loader, as
-    YAML 1.2, reads as text: ``" ('no' is false in YAML 1.1 only; shipman reads YAML
-    1.2: write true or false)"``, ``" ('1:30' is the base-60 number 90 in YAML 1.1
-    only; shipman reads YAML 1.2: write a decimal number)"``; else ``""``.  A check that
-    wants a boolean or a number appends it to its message."""
-    if not isinstance(value, str):
-        return ""
-    text = value.strip()
-    if expected == "bool" and text in _YAML11_BOOLS:
-        return (f" ({value!r} is {str(_YAML11_BOOLS[text]).lower()} in YAML 1.1 only; shipman "
-                f"reads YAML 1.2: write true or false)")
-    if expected == "number" and _SEXAGESIMAL.match(text):
-        sign = -1 if text.startswith("-") else 1
-        total = 0.0
-        for part in text.lstrip("+-").replace("_", "").split(":"):
-            total = 60 * total + float(part)
-        return (f" ({value!r} is the base-60 number {sign * total:.10g} in YAML 1.1 only; shipman "
-                f"reads YAML 1.2: write a decimal number)")
-    return ""
 
 
 class DuplicateKeyError(yaml.YAMLError):
@@ -94,7 +65,7 @@ class InputLoader(yaml.SafeLoader):
 
     def resolve(self, kind, value, implicit):
         if kind is yaml.ScalarNode and implicit[0]:
-            if value in _YAML11_BOOLS or _SEXAGESIMAL.match(value) or _NUMBER_11.match(value):
+            if value in YAML11_BOOLS or SEXAGESIMAL.match(value) or _NUMBER_11.match(value):
                 return _STR_TAG               # text in YAML 1.2
             if _INT_12.match(value):
                 return _INT_TAG

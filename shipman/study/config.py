@@ -27,13 +27,13 @@ from typing import Any, Mapping
 
 
 from ..errors import InputError
-from ..io.yamlfile import load_yaml, yaml11_note
+from ..io.yamlfile import load_yaml
 from ..jobs import JOBS
 from ..jobs.replay import ReplayOptions, simulate_only, simulate_only_problem
 from ..jobs.simulate import SimulateOptions, needless, needless_problem
 from ..manoeuvres import Manoeuvre
 from ..validation import (check_bool, check_keys, check_number, did_you_mean, is_number,
-                          unknown_key)
+                          unknown_key, yaml11_note)
 
 COMMANDS = ("identify", "sensitivity", "simulate")
 TOP_KEYS = ("name", "command", "ships", "trials", "columns", "group", "options", "variants",

@@ -129,7 +129,7 @@ def test_true_and_false_are_the_booleans(tmp_path, text, value):
 
 
 def test_the_note_says_what_to_write():
-    from shipman.io.yamlfile import yaml11_note
+    from shipman.validation import yaml11_note
     assert yaml11_note("no", "bool") == (" ('no' is false in YAML 1.1 only; shipman reads "
                                          "YAML 1.2: write true or false)")
     assert yaml11_note("1:30", "number") == (" ('1:30' is the base-60 number 90 in YAML 1.1 "

@@ -69,8 +69,8 @@ from typing import Any, Mapping
 
 from ...errors import InputError
 from ...validation import (check_bool, check_keys, check_number, did_you_mean, is_number,
-                           unknown_key)
-from ..yamlfile import load_yaml, yaml11_note
+                           unknown_key, yaml11_note)
+from ..yamlfile import load_yaml
 from .contract import CANONICAL, FRAMES, UNITS, norm_unit
 
 __all__ = ["validate_column_map", "load_column_map", "find_sidecar", "resolve_column_map"]
