@@ -217,16 +217,3 @@ def estimate_initial_state(trial: Trial, window_s: float | None = None, *,
 #: below these a log is noise-free as far as shipman is concerned (fit sigma floors)
 SIGMA_FLOOR = {"position": 0.01, "heading": math.radians(0.01), "speed": 0.002,
                "yaw_rate": math.radians(0.001)}
-
-
-def noise_sigma(values: np.ndarray) -> float:
-    """Noise sigma of a sampled channel from the robust scatter of its second
-    differences (white noise: var(d2) = 6 sigma^2; the signal's own curvature is
-    negligible when sampled fast relative to the ship's motion)."""
-    v = np.asarray(values, float)
-    v = v[np.isfinite(v)]
-    if v.size < 5:
-        return math.nan
-    d2 = v[2:] - 2 * v[1:-1] + v[:-2]
-    mad = float(np.median(np.abs(d2 - np.median(d2))))
-    return 1.4826 * mad / math.sqrt(6.0)

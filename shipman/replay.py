@@ -17,7 +17,8 @@ import pandas as pd
 
 from .engine import Actuators, SimResult, default_dt
 from .errors import InputError
-from .initial_state import SIGMA_FLOOR, estimate_initial_state, noise_sigma
+from .initial_state import SIGMA_FLOOR, estimate_initial_state
+from .io.trial.checks import noise_sigma
 from .io.trial import Trial
 from .kernels import simulate_replay
 from .kinematics import water_velocity

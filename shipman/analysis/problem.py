@@ -32,7 +32,8 @@ from typing import Callable, Sequence
 import numpy as np
 
 from ..errors import InputError
-from ..initial_state import SIGMA_FLOOR, noise_sigma
+from ..initial_state import SIGMA_FLOOR
+from ..io.trial.checks import noise_sigma
 from ..io.ship import COEFFICIENT_RANGES
 from ..models import get_model
 from ..replay import (check_depth, declared_depth, initial_state, measured_speed,

@@ -34,7 +34,8 @@ from ..errors import InputError
 from ..io.jsonfile import jsonable
 from ..replay import measured_speed
 from .current_estimate import drift_removed, estimate_current_from_turn, turn_centres
-from ..initial_state import SIGMA_FLOOR, noise_sigma
+from ..initial_state import SIGMA_FLOOR
+from ..io.trial.checks import noise_sigma
 from .recognise import recognise
 
 __all__ = ["ship_record", "log_noise", "glitches", "turn_record", "simulate_marks",

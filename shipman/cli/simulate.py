@@ -56,4 +56,3 @@ def simulate(
                  else terminal_table(summary), path, as_json)
     if summary["status"] != "ok":
         raise typer.Exit(EXIT_CHECK_FAILED)
-

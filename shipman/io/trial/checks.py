@@ -47,6 +47,19 @@ SPEED_RATIO_LIMIT = 3.0
 COARSE_DT_S = 100.0
 
 
+def noise_sigma(values: np.ndarray) -> float:
+    """Noise sigma of a sampled channel from the robust scatter of its second
+    differences (white noise: var(d2) = 6 sigma^2; the signal's own curvature is
+    negligible when sampled fast relative to the ship's motion)."""
+    v = np.asarray(values, float)
+    v = v[np.isfinite(v)]
+    if v.size < 5:
+        return math.nan
+    d2 = v[2:] - 2 * v[1:-1] + v[:-2]
+    mad = float(np.median(np.abs(d2 - np.median(d2))))
+    return 1.4826 * mad / math.sqrt(6.0)
+
+
 def plausibility(t, x, y, psi, conv: dict, values: dict, used: dict, channels: dict,
                  rownum) -> dict:
     """Every check of the module docstring, in that order.

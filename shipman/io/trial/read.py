@@ -54,7 +54,7 @@ import pandas as pd
 from ...errors import InputError
 from ...validation import did_you_mean
 from ..geodesy import geodetic_to_ned
-from .checks import plausibility
+from .checks import noise_sigma, plausibility
 from .columns import resolve_column_map
 from .contract import (CANONICAL, CHANNEL_KEY, FRAMES, NA_TOKENS, OPTIONAL, REQUIRED, UNITS, Trial,
                        contract_to_si, rows_text)
@@ -709,17 +709,12 @@ REST_NOISE_FACTOR = 6.0
 
 
 def position_noise(x: np.ndarray, y: np.ndarray) -> float:
-    """The scatter [m] of the fixes (1 sigma per axis), from the second differences of the
-    fresh ones (repeated stale fixes left out), which a ship's own motion barely
-    changes: a robust (MAD) spread divided by sqrt(6).  0 with fewer than 3 fresh fixes."""
+    """The scatter [m] of the fixes (1 sigma per axis): :func:`.checks.noise_sigma` of the
+    fresh ones (repeated stale fixes left out), whose second differences a ship's own
+    motion barely changes.  0 with too few fresh fixes to tell."""
     fresh = np.r_[True, (np.diff(x) != 0) | (np.diff(y) != 0)]
-    sig = []
-    for a in (x[fresh], y[fresh]):
-        d2 = np.diff(a, 2)
-        if d2.size == 0:
-            return 0.0
-        sig.append(1.4826 * float(np.median(np.abs(d2 - np.median(d2)))) / np.sqrt(6.0))
-    return float(np.hypot(*sig) / np.sqrt(2.0))
+    sig = np.hypot(noise_sigma(x[fresh]), noise_sigma(y[fresh])) / np.sqrt(2.0)
+    return float(sig) if np.isfinite(sig) else 0.0
 
 
 def rest_problem(t: np.ndarray, x: np.ndarray, y: np.ndarray, channels: dict) -> str | None:
