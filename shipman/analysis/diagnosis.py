@@ -251,13 +251,16 @@ class Diagnosis:
     alternatives: list = field(default_factory=list)
     flags: list = field(default_factory=list)
     rmsd_with_outliers: dict | None = None
-    #: coefficients the final fit holds beside the fitted set (:func:`_augment`)
+    #: coefficients the final fit holds beside the fitted set (:func:`_augment`), and the
+    #: RMSD of the fit with the effects before they were added
     coefficients_added: list = field(default_factory=list)
+    rmsd_before_coefficients_added: dict | None = None
 
     def to_dict(self) -> dict:
         """The ``diagnosis`` block of summary.json."""
         return {"verdict": self.verdict, "effects": self.effects, "mismatch": self.mismatch,
                 "coefficients_added": self.coefficients_added,
+                "rmsd_before_coefficients_added": self.rmsd_before_coefficients_added,
                 "candidates": self.candidates, "unexplained": self.unexplained,
                 "complete": self.complete, "remaining": self.remaining,
                 "alternatives": self.alternatives, "flags": self.flags,
@@ -1085,6 +1088,7 @@ def _conclude(p0, union, coef_task, model, chosen, steps, rows, outliers, altern
     it is ``model``'s; ``measured``: its evaluation with every column and the input noise,
     that covariance and its quoted errors, when :func:`_unfitted_failure` made them there."""
     with progress.stage("uncertainty"):
+        before_added = aggregate_rmsd(union.rmsd_of(model.evaluation)) if chosen else None
         if final is not None:
             prob, model = final
             xc = model.x
@@ -1147,6 +1151,8 @@ def _conclude(p0, union, coef_task, model, chosen, steps, rows, outliers, altern
                   coefficients_only=coef_fit, outliers=outliers, complete=complete,
                   remaining=remaining, alternatives=alternatives, flags=_flags(prob, fr),
                   coefficients_added=list(prob.coefficients[len(p0.coefficients):]))
+    if d.coefficients_added:
+        d.rmsd_before_coefficients_added = before_added
     if not complete:
         d.unexplained = _remaining_text(red, remaining)
     d.unexplained = " ".join(t for t in (d.unexplained, _model_error_text(
@@ -1292,9 +1298,19 @@ def _model_error_text(rows, added=()) -> str:
                    f"against {r['chi2_with_effect']:.4g} with the {r['name']}; position RMSD "
                    f"{rm['position_m']} m, heading {rm['heading_deg']} deg): model error "
                    f"of the fitted coefficient set, not an effect. "
-                   + ("The final fit holds them." if set(r["coefficients_instead"]) <= set(added)
-                      else f"To fit them: --params {r['params']}."))
+                   + _held_text(r["coefficients_instead"], added, r["params"]))
     return " ".join(out)
+
+
+def _held_text(names, added, params) -> str:
+    """Which of the coefficients ``names`` the final fit holds (``added``), and how to
+    fit the rest."""
+    held = [n for n in names if n in added]
+    if len(held) == len(names):
+        return "The final fit holds them."
+    if not held:
+        return f"To fit them: --params {params}."
+    return f"The final fit holds {', '.join(held)}; to fit all of them: --params {params}."
 
 
 def _unexplained(chi0, m, n0, mismatch, table) -> str:

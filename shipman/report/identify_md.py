@@ -49,6 +49,19 @@ def _run_cost(summary: dict, timing: dict | None = None) -> str:
             f"simulations of {members} ship simulations.")
 
 
+def _added_text(d: dict, final: dict) -> str:
+    """The coefficients the final fit holds beside the fitted set, and what they bought
+    (the effects' sentences quote the fit before them)."""
+    text = (f"The final fit also holds {', '.join(d['coefficients_added'])}, not in the fitted "
+            f"set: with the effects in the model the data still ask for them")
+    b = d.get("rmsd_before_coefficients_added")
+    if b:
+        text += (f"; they take the position RMSD from {fmt_cell(b.get('position_m'))} to "
+                 f"{fmt_cell(final.get('position_m'))} m and the heading RMSD from "
+                 f"{fmt_cell(b.get('heading_deg'))} to {fmt_cell(final.get('heading_deg'))} deg")
+    return text
+
+
 def identify_markdown(summary: dict, timing: dict | None = None) -> str:
     f = summary["fit"]
     ri, rf = summary["rmsd"]["initial"], summary["rmsd"]["final"]
@@ -79,14 +92,14 @@ def identify_markdown(summary: dict, timing: dict | None = None) -> str:
                 parts += [f"Had every coefficient of the model been fitted with its prior (the "
                           f"others were held at the ship file's values): {ws}.", ""]
         if d.get("coefficients_added"):
-            parts += [f"The final fit also holds {', '.join(d['coefficients_added'])}, not in the "
-                      f"fitted set: with the effects in the model the data still ask for them "
-                      f"(rows `coefficients` below; docs/diagnosis.md).", ""]
+            parts += [_added_text(d, summary["rmsd"]["final"])
+                      + " (rows `coefficients` below; docs/diagnosis.md).", ""]
         if d["verdict"] == "none":
             parts += [d.get("unexplained") or "The fitted coefficients explain the recordings to the "
                       "noise level: no effect from the catalogue improves the fit enough to be claimed.", ""]
         elif d.get("unexplained"):      # what the chosen effects leave, whatever the verdict
-            parts += [f"**Not a full explanation.** {d['unexplained']}", ""]
+            parts += [("" if d.get("complete") else "**Not a full explanation.** ")
+                      + d["unexplained"], ""]
         if d.get("candidates"):
             rows = []
             for c in d["candidates"]:
@@ -172,10 +185,10 @@ def identify_terminal(summary: dict, timing: dict | None = None) -> str:
         for e in d["effects"]:
             lines.append(f"    {e['evidence']}")
         if d.get("coefficients_added"):
-            lines.append(f"    The final fit also holds {', '.join(d['coefficients_added'])}: with "
-                         f"the effects in the model the data still ask for them.")
+            lines.append(f"    {_added_text(d, rf)}.")
         if d["verdict"] != "none" and d.get("unexplained"):
-            lines.append(f"    Not a full explanation. {d['unexplained']}")
+            lines.append("    " + ("" if d.get("complete") else "Not a full explanation. ")
+                         + d["unexplained"])
     for wmsg in identify_warnings(summary):
         lines.append(f"  warning: {wmsg}")
     return "\n".join(lines)

@@ -13,9 +13,11 @@ import numpy as np
 import pytest
 import yaml
 
+from shipman.analysis import diagnosis as D
 from shipman.analysis.candidates import catalogue
 from shipman.environment.waves import parse_waves_mapping
 from shipman.identification import identify_to_run
+from shipman.report.summary_md import fmt_cell
 from shipman.io.ship import load_ship
 from shipman.state import IPSI, IU, N_STATES
 
@@ -172,6 +174,12 @@ def test_a_second_effect_that_unfitted_coefficients_explain_is_model_error(tmp_p
     assert d["complete"]
     assert summary["rmsd"]["final"]["position_m"] < 1.3 * math.sqrt(2) * t["noise"]["gps"]
     assert "The final fit also holds Nr" in (path / "summary.md").read_text()
+    assert "Not a full explanation" not in (path / "summary.md").read_text()    # complete
+    # what the added coefficients bought is said with the final fit's RMSD, not the effect's
+    before = d["rmsd_before_coefficients_added"]
+    assert before["position_m"] > summary["rmsd"]["final"]["position_m"]
+    assert (f"take the position RMSD from {fmt_cell(before['position_m'])} to "
+            f"{fmt_cell(summary['rmsd']['final']['position_m'])} m") in (path / "summary.md").read_text()
     w, s = d["effects"][0]["parameters"], d["effects"][0]["std"]
     assert w["speed_mps"] == pytest.approx(18.0, abs=4 * s["speed_mps"] + 0.05)
     assert w["from_deg"] == pytest.approx(250.0, abs=4 * s["from_deg"] + 0.2)
@@ -287,3 +295,18 @@ def test_the_score_of_a_spare_coefficient_is_the_chi_square_it_lowers_in_a_linea
 
     _, _, drop = _spare_scores(ev, scale, fitted, spare)
     assert drop == pytest.approx([chi2(fitted) - chi2(fitted + [j]) for j in spare], rel=1e-9)
+
+
+def test_model_error_advice_names_what_the_final_fit_holds():
+    """The coefficients that explain a model error: held by the final fit, some of them,
+    or none (then the --params that would fit them)."""
+    row = {"round": "model error", "removed": True, "name": "current",
+           "coefficients_instead": ["Yv", "Yvvv"], "prior_sigmas": {"Yv": 1.2, "Yvvv": -0.4},
+           "chi2": 900.0, "chi2_with_effect": 950.0, "params": "Nr,Yv,Yvvv",
+           "rmsd_after": {"position_m": 3.1, "heading_deg": 0.8, "speed_mps": None}}
+    text = D._model_error_text([row], ["Yv", "Yvvv"])
+    assert text.endswith("The final fit holds them.") and "--params" not in text
+    text = D._model_error_text([row], ["Yv"])
+    assert text.endswith("The final fit holds Yv; to fit all of them: --params Nr,Yv,Yvvv.")
+    assert D._model_error_text([row]).endswith("To fit them: --params Nr,Yv,Yvvv.")
+    assert D._model_error_text([dict(row, removed=False)]) == ""
