@@ -1,6 +1,6 @@
 """The diagnosis on cases it has never seen: a seeded draw of synthetic trials.
 
-Run:  python studies/diagnosis_sweep.py [--cases N] [--seed S] [--workers W]
+Run:  python studies/diagnosis_sweep.py [--cases N] [--seed S] [--workers W] [--wide]
 
 Each case draws a ship of ``ships/`` (four full-scale ships and the 7-m KVLCC2 model), a
 manoeuvre (zigzag 10/10 or 20/20, a 20- or 35-deg turn to either side), an approach
@@ -27,12 +27,15 @@ probes got a start from the other side and speeds of 1 and 2 design speeds:
 - ``--seed 1``: 40 of 40 (37: a rudder bias of 1.81 deg found at 2.07 and a 2.1 m/s wind
   on the 7-m model from 087 for 100 deg, both with a changed N_r not fitted, and a
   current's set 9 deg off).
-- ``--seed 2``: 37 of 40 (36: also a 15 m/s wind on the KVLCC2 named waves) -- shallow
-  water under two zigzags whose coefficients-only fits reach the GNSS noise (none named:
-  the coefficients absorb it), shallow water at h/T 1.90 for 1.78.
+- ``--seed 2``: 39 of 40 (36: also a 15 m/s wind on the KVLCC2 named waves, and shallow
+  water under two zigzags whose coefficients-only fits reach the GNSS noise, named none
+  before the coefficients' return to their prior counted near the noise) -- shallow
+  water at h/T 1.90 for 1.78.
 - ``--seed 3``: 40 of 40 (35: two S-175 currents 0.06 m/s off with the changed Y_v not
   fitted, a 13 m/s wind on the S-175 named waves, a current added to a 2.7 m/s wind on
   the 7-m model, shallow water added to a current on an S-175 turn).
+- ``--seed 4``: 40 of 40 (39: shallow water at h/T 1.51 under an S-175 zigzag whose
+  coefficients-only fit reached the noise with Y_v at 2.2 times its file value, none).
 
 Before the probes of the screening (docs/diagnosis.md: a ladder of depths, winds from
 eight directions), seed 0 had 29 of 40 right: wind 4 of 10, shallow water 0 of 4.
@@ -67,6 +70,10 @@ SHIPS = {
     "esso_osaka.yaml": (1.0, "Nr", (6.0, 10.0)),
     "kvlcc2_l7.yaml": (320.0 / 7.0, "Nr", (8.0, 15.5)),
 }
+#: ``--wide``: a second hull coefficient changed beside the first, by ship file
+WIDE_COEFFICIENTS = {"kvlcc2.yaml": ("Yv", "Nv"), "esso_190k.yaml": ("Yuv", "Nuv"),
+                     "s175.yaml": ("Nr", "Nv"), "esso_osaka.yaml": ("Yv", "Nv"),
+                     "kvlcc2_l7.yaml": ("Yv", "Nv")}
 EFFECTS = ("none", "current", "wind", "shallow_water", "rudder_bias")
 #: how near the truth an estimate must be (or four of its standard errors): absolute at
 #: full scale, or relative with ``rel``
@@ -76,8 +83,13 @@ TOLERANCE = {"current": {"speed_mps": 0.03, "set_deg": 5.0},
              "rudder_bias": {"offset_deg": 0.2}}
 
 
-def draw(i: int, seed: int = 0) -> dict:
-    """Case ``i`` of the draw: a spec for ``generate_concealed.make_multi``."""
+def draw(i: int, seed: int = 0, wide: bool = False) -> dict:
+    """Case ``i`` of the draw: a spec for ``generate_concealed.make_multi``.
+
+    ``wide``: beyond the cases the diagnosis was tuned on -- GNSS noise from RTK to
+    DGPS (0.05 to 3 m full scale, log-uniform), samples every 0.5, 1 or 2 s full
+    scale, and a second hull coefficient (:data:`WIDE_COEFFICIENTS`) changed beside
+    the first, each by up to 25 %."""
     from shipman.io.ship import load_ship
     from shipman.manoeuvres import Manoeuvre
     rng = np.random.default_rng([seed, i])
@@ -106,15 +118,22 @@ def draw(i: int, seed: int = 0) -> dict:
         kind, rudder = ("zigzag", float(rng.choice((-1.0, 1.0)) * rng.choice((10.0, 20.0))))
         effect = {"rudder_bias": {"offset_deg": float(rng.choice((-1.0, 1.0)) * rng.uniform(1.5, 2.5))}}
     duration = (1000.0 if kind == "zigzag" else 1200.0) / sq
-    m = Manoeuvre(kind, rudder_deg=float(rudder), speed_kn=float(rng.uniform(v_lo, v_hi) / sq),
-                  heading_deg=float(rng.uniform(0.0, 360.0)), duration_s=duration,
-                  dt_s=2.0 / sq, depth_m=depth)
-    gps = float(rng.uniform(0.5, 3.0))
+    speed_kn, heading = float(rng.uniform(v_lo, v_hi) / sq), float(rng.uniform(0.0, 360.0))
+    gps = float(math.exp(rng.uniform(math.log(0.05), math.log(3.0))) if wide
+                else rng.uniform(0.5, 3.0))
     noise = {"gps": gps / lam, "heading": float(rng.uniform(0.05, 0.5)), "rudder": 0.1,
              "rpm": 0.2, "speed": 0.03 / sq, "yaw_rate": 0.005 * sq}
-    return dict(ship=name, coefficients={coef: float(ship.coefficients[coef] * rng.uniform(0.85, 1.15))},
-                trials={"trial": m}, effect=effect, log_wind=False, noise=noise,
-                seed=int(1000 * seed + i), params="auto", scale=lam)
+    change = 0.25 if wide else 0.15
+    coefficients = {coef: float(ship.coefficients[coef] * rng.uniform(1 - change, 1 + change))}
+    dt = 2.0
+    if wide:
+        dt = float(rng.choice((0.5, 1.0, 2.0)))
+        other = WIDE_COEFFICIENTS[name][int(rng.integers(2))]
+        coefficients[other] = float(ship.coefficients[other] * rng.uniform(1 - change, 1 + change))
+    m = Manoeuvre(kind, rudder_deg=float(rudder), speed_kn=speed_kn, heading_deg=heading,
+                  duration_s=duration, dt_s=dt / sq, depth_m=depth)
+    return dict(ship=name, coefficients=coefficients, trials={"trial": m}, effect=effect,
+                log_wind=False, noise=noise, seed=int(1000 * seed + i), params="auto", scale=lam)
 
 
 def load_ship_coefficient(ship: str, name: str) -> float:
@@ -127,8 +146,8 @@ def run_case(args) -> dict:
     """Make case ``i`` of the draw and identify it with the defaults; the row of the table."""
     import generate_concealed as G
     from shipman.identification import identify_to_run
-    i, seed = args
-    spec = draw(i, seed)
+    i, seed, wide = args
+    spec = draw(i, seed, wide)
     name = f"case{i:03d}"
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp)
@@ -141,6 +160,7 @@ def run_case(args) -> dict:
     found = {e["name"]: e["parameters"] for e in d["effects"]}
     std = {e["name"]: e.get("std") or {} for e in d["effects"]}
     return {"case": name, "ship": spec["ship"], "manoeuvre": spec["trials"]["trial"],
+            "gps": spec["noise"]["gps"],
             "truth": truth, "truth_values": spec["effect"].get(truth, {}), "verdict": d["verdict"],
             "estimate": found.get(truth, {}), "scale": spec["scale"],
             "value_ok": _value_ok(truth, spec["effect"].get(truth, {}), found.get(truth),
@@ -169,10 +189,11 @@ def _value_ok(name, truth, estimate, std, lam) -> bool:
     return True
 
 
-def sweep(cases, seed: int = 0, workers: int = 2) -> list[dict]:
-    """The cases of the draw numbered ``cases``, each identified in a fresh worker process."""
+def sweep(cases, seed: int = 0, workers: int = 2, wide: bool = False) -> list[dict]:
+    """The cases of the draw numbered ``cases`` (``wide``: :func:`draw`), each identified
+    in a fresh worker process."""
     with ProcessPoolExecutor(workers, max_tasks_per_child=1) as pool:
-        return list(pool.map(run_case, [(i, seed) for i in cases]))
+        return list(pool.map(run_case, [(i, seed, wide) for i in cases]))
 
 
 def main(argv=None):
@@ -180,18 +201,21 @@ def main(argv=None):
     ap.add_argument("--cases", type=int, default=40)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--wide", action="store_true",
+                    help="RTK to DGPS noise, 0.5-2 s samples, two coefficients changed by up to 25 %%")
     args = ap.parse_args(argv)
-    rows = sweep(range(args.cases), args.seed, args.workers)
-    print("| case | ship | manoeuvre | kn | heading | truth | verdict | estimate | right | "
-          "position RMSD coef-only -> final [m] |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    rows = sweep(range(args.cases), args.seed, args.workers, args.wide)
+    print("| case | ship | manoeuvre | kn | heading | GNSS [m] | dt [s] | truth | verdict | "
+          "estimate | right | position RMSD coef-only -> final [m] |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         m = r["manoeuvre"]
         est = ", ".join(f"{k} {v:.3g}" for k, v in r["estimate"].items() if v is not None)
         tru = ", ".join(f"{k} {v:.3g}" for k, v in r["truth_values"].items())
         right = r["verdict"] == r["truth"] and r["value_ok"]
         print(f"| {r['case']} | {r['ship']} | {m.kind} {m.rudder_deg:+.0f} | {m.speed_kn:.2f} | "
-              f"{m.heading_deg:.0f} | {r['truth']} {tru} | {r['verdict']} | {est} | "
+              f"{m.heading_deg:.0f} | {r['gps']:.3g} | {m.dt_s:.3g} | {r['truth']} {tru} | "
+              f"{r['verdict']} | {est} | "
               f"{'yes' if right else 'NO'} | {r['rmsd'][0]:.3g} -> {r['rmsd'][1]:.3g} |")
     print()
     for e in EFFECTS:

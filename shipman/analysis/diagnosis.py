@@ -22,7 +22,9 @@ The diagnosis of an identification (:func:`diagnose`):
    and either lowers the RMSD of position or heading by
    :data:`MIN_IMPROVEMENT` or keeps the coefficients nearer their prior by
    more than :data:`MIN_DELTA_BIC` (a shift of the coefficients that absorbs
-   an effect costs prior penalty, so it cannot hide it); never when its
+   an effect costs prior penalty, so it cannot hide it), or, for a model near
+   the noise, explains most of its excess or keeps the coefficients nearer
+   their prior by :data:`MIN_PRIOR_GAIN`; never when its
    estimate lies outside the physical range or at a bound, nor when its
    parameters stay within their autocorrelation-robust (Newey-West) standard
    errors of no effect (Wald test at :data:`WALD_LEVEL`: residuals correlated
@@ -70,6 +72,7 @@ from .problem import FitProblem, Request, aggregate_rmsd
 MIN_DELTA_BIC = 25.0
 MIN_IMPROVEMENT = 0.15      # relative RMSD reduction (position or heading)
 MIN_EXCESS_SHARE = 0.5      # or this share of the chi-square above the noise explained
+MIN_PRIOR_GAIN = 4.0        # or the coefficients this much nearer their prior (near the noise)
 EXCESS_SIGMAS = 3.0         # ... when that excess is beyond the noise's scatter (in sd)
 SIMILAR_BIC = 10.0
 MAX_FULL_FITS = 6
@@ -217,18 +220,30 @@ def _excess_explained(chi2_before: float, chi2_after: float, m: int, k: int) -> 
 
 
 def _earns(delta_bic: float, before: dict, after: dict, prior_gain: float,
-           excess_share: float = 0.0) -> bool:
+           near_noise: bool = False) -> bool:
     """Whether added parameters earn their place: BIC lower by :data:`MIN_DELTA_BIC`
     and either the RMSD of position or heading lower by :data:`MIN_IMPROVEMENT`, the
-    coefficients nearer their prior by :data:`MIN_DELTA_BIC`, or (``excess_share``,
-    :func:`_excess_explained`) at least :data:`MIN_EXCESS_SHARE` of what the model
-    leaves above the noise explained: a model already near the noise cannot lower its
-    RMSD by much, however right the effect.  The one rule for an effect added to a
-    model and for a richer effect kept over the simpler one it nests (its extra
-    parameters must earn their place as an effect does)."""
+    coefficients nearer their prior by :data:`MIN_DELTA_BIC`, or the evidence of a
+    model near the noise (``near_noise``, :func:`_near_noise_evidence`): a model the
+    coefficients already brought near the noise cannot lower its RMSD by much, however
+    right the effect.  The one rule for an effect added to a model and for a richer
+    effect kept over the simpler one it nests (its extra parameters must earn their
+    place as an effect does)."""
     return delta_bic >= MIN_DELTA_BIC and (_improvement(before, after) >= MIN_IMPROVEMENT
-                                           or prior_gain >= MIN_DELTA_BIC
-                                           or excess_share >= MIN_EXCESS_SHARE)
+                                           or prior_gain >= MIN_DELTA_BIC or near_noise)
+
+
+def _near_noise_evidence(excess_share: float, prior_gain: float) -> bool:
+    """What an effect must do for a model near the noise instead of lowering its RMSD:
+    explain at least :data:`MIN_EXCESS_SHARE` of what the model leaves above the noise
+    (:func:`_excess_explained`), or take the coefficients nearer their prior by
+    :data:`MIN_PRIOR_GAIN` (two prior standard deviations of one coefficient).  The
+    second is shallow water that the coefficients absorbed to the noise: an S-175
+    zigzag at h/T 1.51 whose coefficients-only fit reached 1.27 m against 0.87 m of GNSS
+    noise with Y_v at 2.2 times its file value (3.9 prior sigma); with the depth fitted
+    Y_v came back to 0.94 of its file value (prior penalty 15.6 lower) and the depth
+    to 12.5 +- 0.3 m for 12.9 m."""
+    return excess_share >= MIN_EXCESS_SHARE or prior_gain >= MIN_PRIOR_GAIN
 
 
 # --------------------------------------------------------------------------- the result
@@ -986,7 +1001,7 @@ def _claim(union, race, model, k_model, c, task, table, m, max_iterations, loss,
     row.update(delta_bic=bic0 - bic, prior_penalty_drop=prior_gain)
     share = _excess_explained(model.evaluation.chi2, task.evaluation.chi2, m, k_model)
     row.update(excess_explained=share)
-    if not _earns(bic0 - bic, before, after, prior_gain, share):
+    if not _earns(bic0 - bic, before, after, prior_gain, _near_noise_evidence(share, prior_gain)):
         return None
     wald, need = _robust_wald(union, task, c)
     row.update(wald=wald, wald_needed=need)

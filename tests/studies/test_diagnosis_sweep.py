@@ -27,6 +27,20 @@ def test_the_draw_is_seeded_and_varies_what_matters(study):
         assert value != pytest.approx(study.load_ship_coefficient(s["ship"], name), rel=1e-9)
 
 
+def test_the_wide_draw_reaches_beyond_the_tuned_cases(study):
+    """--wide: RTK to DGPS noise, three sample intervals, two coefficients changed."""
+    specs = [study.draw(i, 5, wide=True) for i in range(60)]
+    gps = [s["noise"]["gps"] * s["scale"] for s in specs]      # full scale
+    assert min(gps) >= 0.05 and max(gps) <= 3.0 and min(gps) < 0.2 and max(gps) > 1.5
+    assert {round(s["trials"]["trial"].dt_s * s["scale"] ** 0.5, 6) for s in specs} == {0.5, 1.0, 2.0}
+    for s in specs:
+        assert len(s["coefficients"]) == 2
+        for name, value in s["coefficients"].items():
+            file_value = study.load_ship_coefficient(s["ship"], name)
+            assert value != pytest.approx(file_value, rel=1e-9)
+            assert abs(value / file_value - 1.0) <= 0.25
+
+
 @pytest.mark.slow
 def test_winds_and_shallow_water_the_screening_once_missed_are_named(study):
     """Cases of seed 0 that were named wrongly before the probes: an unlogged wind on an
@@ -90,5 +104,18 @@ def test_an_effect_the_unfitted_coefficients_could_be_is_not_claimed(study):
     a 2.7 m/s wind there (seed 3, case 22), shallow water at h/T 4.6 beside a current on
     an S-175 turn (seed 3, case 35); each with the drawn coefficient not fitted."""
     rows = study.sweep([24], seed=0, workers=1) + study.sweep([22, 35], seed=3, workers=1)
+    for r in rows:
+        assert r["verdict"] == r["truth"] and r["value_ok"], r
+
+
+@pytest.mark.slow
+def test_shallow_water_the_coefficients_absorbed_to_the_noise_is_named(study):
+    """Shallow water under zigzags whose coefficients-only fits reached the GNSS noise by
+    taking a hull coefficient far from its file value: seed 4, case 29 (S-175 at h/T
+    1.51, Y_v at 2.2 times its file value), seed 2, cases 16 and 32 (Esso 190k at h/T
+    1.62, KVLCC2 at h/T 1.86).  Named none while the depth had to lower the RMSD by 15 %
+    or explain half of an excess the noise hid; the coefficients back near their prior
+    (prior penalty 6.7 to 15.6 lower) now count as the evidence."""
+    rows = study.sweep([29], seed=4, workers=1) + study.sweep([16, 32], seed=2, workers=1)
     for r in rows:
         assert r["verdict"] == r["truth"] and r["value_ok"], r
