@@ -1123,9 +1123,10 @@ def _conclude(p0, union, coef_task, model, chosen, steps, rows, outliers, altern
     rows = list(rows)
     if not chosen:
         chi_data = coef_fit.evaluation.chi2 - float(np.sum(p0.prior_residuals(coef_fit.x) ** 2))
+        words = (_unexplained(chi_data, m, n0, mismatch, rows), _model_error_text(rows))
         d = Diagnosis(verdict="none", effects=[], mismatch=mismatch, candidates=rows,
                       rmsd_coefficients_only=rmsd0, rmsd_final=rmsd0,
-                      unexplained=_unexplained(chi_data, m, n0, mismatch, rows),
+                      unexplained=" ".join(t for t in words if t),
                       coefficients_only=coef_fit, outliers=outliers,
                       complete=chi_data / max(m - n0, 1) < COMPLETE_REDUCED_CHI2 and not mismatch,
                       remaining=mismatch, flags=_flags(p0, coef_fit))
@@ -1350,7 +1351,9 @@ def _unexplained(chi0, m, n0, mismatch, table) -> str:
                      "trade off against them): " + ", ".join(
                          f"{r['name']} (robust Wald {r['wald']:.3g} < {r['wald_needed']:.3g})"
                          for r in unsure))
-    removed = [r for r in table if r.get("removed")]
+    # effects removed by a test of the joint fit (an effect model error removed is said by
+    # _model_error_text)
+    removed = [r for r in table if r.get("removed") and r.get("round") != "model error"]
     if removed:
         parts.append("effects removed from the joint fit as no longer significant there: "
                      + ", ".join(f"{r['name']} (beside {r['beside'] or 'the coefficients'})"

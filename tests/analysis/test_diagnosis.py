@@ -310,3 +310,16 @@ def test_model_error_advice_names_what_the_final_fit_holds():
     assert text.endswith("The final fit holds Yv; to fit all of them: --params Nr,Yv,Yvvv.")
     assert D._model_error_text([row]).endswith("To fit them: --params Nr,Yv,Yvvv.")
     assert D._model_error_text([dict(row, removed=False)]) == ""
+
+
+def test_a_none_verdict_whose_only_effect_was_model_error_says_so():
+    """The model-error step can remove the only effect (claimed near the noise): the
+    verdict is none, and its words name the effect and the coefficients instead (this
+    raised a KeyError on a row without 'beside')."""
+    row = {"round": "model error", "removed": True, "name": "shallow_water",
+           "coefficients_instead": ["Yv"], "prior_sigmas": {"Yv": 1.5}, "chi2": 3000.0,
+           "chi2_with_effect": 3010.0, "params": "Nr,Yv",
+           "rmsd_after": {"position_m": 1.2, "heading_deg": 0.1, "speed_mps": 0.03}}
+    text = D._unexplained(3300.0, 3000, 4, [], [row])
+    assert "shallow_water" not in text      # removed by model error: not a test's removal
+    assert "The shallow_water that forward selection added is not claimed" in D._model_error_text([row])
