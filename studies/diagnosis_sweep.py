@@ -37,6 +37,13 @@ probes got a start from the other side and speeds of 1 and 2 design speeds:
 - ``--seed 4``: 40 of 40 (39: shallow water at h/T 1.51 under an S-175 zigzag whose
   coefficients-only fit reached the noise with Y_v at 2.2 times its file value, none).
 
+``--wide --seed 10`` (cases beyond the tuned draw): 36 of 40 (33 before a richer effect
+had to stand out from the simpler one beside the coefficients not fitted: two steady
+currents and a current beside a rudder bias named tidal streams) -- shallow water at
+h/T 1.91 and 1.48 under an S-175 zigzag and turn whose coefficients-only fits reach the
+noise (none), at h/T 2.12 for 1.98; a 2.4 deg rudder bias on an S-175 zigzag at 0.25 m
+GNSS noise named wind+current.
+
 Before the probes of the screening (docs/diagnosis.md: a ladder of depths, winds from
 eight directions), seed 0 had 29 of 40 right: wind 4 of 10, shallow water 0 of 4.
 Before the race ran its candidates to convergence (it chose after 8 iterations) and an

@@ -43,7 +43,8 @@ The diagnosis of an identification (:func:`diagnose`):
    fitted explain it as well (model error of the fitted set, :func:`_model_error`);
    with ``--params auto``, the coefficients not fitted that the data still ask for
    join the final fit (:func:`_augment`), and an effect that cannot be told from those
-   still not fitted is removed (:func:`_unfitted_failure`);
+   still not fitted is removed (:func:`_unfitted_failure`), a richer one whose extra
+   freedom cannot gives way to the simpler it nests (:func:`_nesting_failure`);
 6. **says it**, with the estimates, their uncertainty and what each effect
    bought, and says as plainly what remains: residual windows still above the
    noise after the chosen effects (where, with their signature) make the
@@ -491,21 +492,33 @@ def diagnose(problem: FitProblem, initial=None, loss="linear", max_iterations=50
         model, k_model = _model_error(p0, spare, union, race, model, k_model, chosen, steps,
                                       rows, m, max_iterations, loss, progress)
         if len(chosen) < n_chosen:      # the rest re-fitted: test them again
+            model, k_model = _simplify(union, race, model, k_model, chosen, steps, cands, rows,
+                                       m, max_iterations, loss, progress)
             model, k_model = _eliminate(union, race, model, k_model, chosen, steps, rows,
                                         max_iterations, loss, progress)
     final, measured = None, None
     while auto_params and chosen:
         final = _augment(p0, spare, union, model, chosen, rows, m, max_iterations, loss,
                          progress) or _in_own_layout(p0, union, model, chosen)
-        weak, measured = _unfitted_failure(p0, spare, *final, chosen, rows, loss, progress)
+        by_name = {c.name: c for c in cands}
+        weak, measured = _unfitted_failure(p0, spare, *final, chosen, rows, loss, progress,
+                                           by_name)
         if weak is None:
             break
-        # without it, from the model before the coefficients were added, and again
-        model = _refit_without(union, model, weak, "unfitted coefficients", max_iterations,
-                               loss, progress)
+        # without it, or with the simpler it nests, from the model before the coefficients
+        # were added, and again
         i = chosen.index(weak)
-        del chosen[i], steps[i]
-        k_model, final, measured = k_model - race.k(weak), None, None
+        if rows[-1].get("instead_of"):
+            s = by_name[weak.simpler[0]]
+            model = _refit_simpler(union, model, weak, s, max_iterations, loss, progress)
+            chosen[i], steps[i] = s, dict(steps[i], name=s.name, simpler_than=weak.name)
+            k_model += race.k(s) - race.k(weak)
+        else:
+            model = _refit_without(union, model, weak, "unfitted coefficients",
+                                   max_iterations, loss, progress)
+            del chosen[i], steps[i]
+            k_model -= race.k(weak)
+        final, measured = None, None
     if not chosen:      # the coefficients alone are the answer: converge them
         with progress.stage("refinement", "coefficients only"):
             _finish_task(union, coef_task, max_iterations, loss, progress, pruned=True)
@@ -529,14 +542,7 @@ def _simplify(union, race, model, k_model, chosen, steps, cands, rows, m, max_it
         if c.simpler is None or c.simpler[0] not in by_name:
             continue
         s = by_name[c.simpler[0]]
-        cols_c = np.asarray(union.effect_columns(c.name), int)
-        cols_s = np.asarray(union.effect_columns(s.name), int)
-        x = model.x.copy()
-        x[cols_s] = np.clip(c.simpler[1](x[cols_c], n_trials), union.lower[cols_s],
-                            union.upper[cols_s])
-        x[cols_c] = union.x_init[cols_c]
-        cols = np.array(sorted((set(model.columns.tolist()) - set(cols_c.tolist()))
-                               | set(cols_s.tolist())), int)
+        x, cols = _simpler_start(union, model, c, s)
         k_s = k_model - race.k(c) + race.k(s)
         # the richer effect's extra freedom, tested as the effect itself is: can it be
         # told from the simpler one (robust Wald test of the nesting constraint)?
@@ -581,6 +587,30 @@ def _simplify(union, race, model, k_model, chosen, steps, cands, rows, m, max_it
                 steps[i]["rmsd_after"] = rows[-1]["rmsd_after"]
             model, k_model = task, k_s
     return model, k_model
+
+
+def _simpler_start(union, model, c, s):
+    """``(x, columns)``: ``model`` (a task of ``union``) with the richer effect ``c``
+    replaced by the simpler ``s`` it nests, at the value ``c`` reduces to."""
+    cols_c = np.asarray(union.effect_columns(c.name), int)
+    cols_s = np.asarray(union.effect_columns(s.name), int)
+    x = model.x.copy()
+    x[cols_s] = np.clip(c.simpler[1](x[cols_c], len(union.data)), union.lower[cols_s],
+                        union.upper[cols_s])
+    x[cols_c] = union.x_init[cols_c]
+    cols = np.array(sorted((set(model.columns.tolist()) - set(cols_c.tolist()))
+                           | set(cols_s.tolist())), int)
+    return x, cols
+
+
+def _refit_simpler(union, model, c, s, max_iterations, loss, progress):
+    """``model`` with the richer effect ``c`` replaced by the simpler ``s`` and refitted:
+    the new task."""
+    x, cols = _simpler_start(union, model, c, s)
+    task = Task(x, cols, label=s.name, max_iterations=max_iterations)
+    with progress.stage("unfitted coefficients", f"{s.name} instead of {c.name}"):
+        solve_lockstep(union, [task], loss=loss, progress=progress)
+    return task
 
 
 def _refit_without(union, model, c, stage, max_iterations, loss, progress):
@@ -700,7 +730,7 @@ def _model_error(p0, spare, union, race, model, k_model, chosen, steps, rows, m,
     return model, k_model
 
 
-def _unfitted_failure(p0, spare, prob, task, chosen, rows, loss, progress):
+def _unfitted_failure(p0, spare, prob, task, chosen, rows, loss, progress, by_name):
     """The chosen effect that does not stand out from its absence in the final fit once
     the coefficients that were not fitted are as uncertain as their prior (``prob``:
     p0's fitted coefficients and any :func:`_augment` added, with the chosen effects;
@@ -714,7 +744,8 @@ def _unfitted_failure(p0, spare, prob, task, chosen, rows, loss, progress):
     the ship's own coefficients: a 0.5 m/s wind on the 7-m KVLCC2 where there was none
     but N_r was changed, a 0.004 m/s current beside a 2.7 m/s wind there, shallow water
     at h/T 4.6 beside a current on an S-175 turn whose changed Y_v was not fitted.  Two
-    simulations."""
+    simulations.  Then the richer effects' nesting (:func:`_nesting_failure`; ``by_name``:
+    the candidates)."""
     spare = [n for n in spare if n not in prob.coefficients]
     if not spare:
         return None, None
@@ -736,12 +767,41 @@ def _unfitted_failure(p0, spare, prob, task, chosen, rows, loss, progress):
     weakest = min(chosen, key=lambda c: tests[c.name][0] / tests[c.name][1])
     wald, need = tests[weakest.name]
     if wald >= need:
-        return None, (ev, extra, quoted)
+        return _nesting_failure(prob, chosen, fr, extra, G, rows, by_name), (ev, extra, quoted)
     rows.append({"name": weakest.name, "round": "unfitted coefficients",
                  "wald_with_unfitted": wald, "wald_needed": need,
                  "beside": "+".join(c.name for c in chosen if c is not weakest),
                  "removed": True})
     return weakest, None
+
+
+def _nesting_failure(prob, chosen, fr, extra, G, rows, by_name):
+    """The chosen richer effect (a tidal current, a compass deviation) whose extra
+    freedom over the simpler one it nests does not stand out in the final fit beside
+    the coefficients not fitted, or None: the robust Wald test of :func:`_simplify` with
+    the covariance of :func:`_unfitted_failure`.  The nesting was tested before
+    :func:`_augment` took up the coefficients the data still asked for, which the
+    richer effect's freedom had stood in for: a steady 0.27 m/s current under a KVLCC2
+    turn with two coefficients changed, named a tidal stream from 0.267 m/s towards
+    160.1 deg to 0.268 m/s towards 159.4 deg.  Adds a ``round: unfitted coefficients``
+    row of the simpler, ``instead_of`` the richer."""
+    tests = {}
+    for c, (_, a, b) in zip(chosen, prob.effect_slices):
+        if c.simpler is None or c.simpler[0] not in by_name:
+            continue
+        R = np.asarray(c.simpler[2](len(prob.data)), float)
+        d = R @ (fr.x[a:b] - prob.x_init[a:b])
+        C = R @ (_block_covariance(fr, a, b) + extra[a:b, a:b]) @ R.T
+        tests[c.name] = (c, float(d @ np.linalg.pinv(C, rcond=1e-12) @ d),
+                         _wald_needed(R.shape[0], G))
+    if not tests:
+        return None
+    c, wald, need = min(tests.values(), key=lambda t: t[1] / t[2])
+    if wald >= need:
+        return None
+    rows.append({"name": c.simpler[0], "round": "unfitted coefficients", "instead_of": c.name,
+                 "wald_richer_vs_simpler": wald, "wald_needed": need, "chosen_instead": True})
+    return c
 
 
 def _augment(p0, spare, union, model, chosen, rows, m, max_iterations, loss, progress):

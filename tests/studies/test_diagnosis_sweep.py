@@ -119,3 +119,14 @@ def test_shallow_water_the_coefficients_absorbed_to_the_noise_is_named(study):
     rows = study.sweep([29], seed=4, workers=1) + study.sweep([16, 32], seed=2, workers=1)
     for r in rows:
         assert r["verdict"] == r["truth"] and r["value_ok"], r
+
+
+@pytest.mark.slow
+def test_a_steady_current_is_not_named_a_tidal_stream_once_the_coefficients_join(study):
+    """--wide seed 10, cases 36 and 39: steady currents at 0.23 and 0.32 m GNSS noise with
+    two coefficients changed (a KVLCC2 turn, an S-175 zigzag), named tidal streams whose
+    start and end agreed within their errors once the final fit held the coefficients
+    the data asked for: the nesting is tested again there."""
+    rows = study.sweep([36, 39], seed=10, workers=1, wide=True)
+    for r in rows:
+        assert r["verdict"] == r["truth"] and r["value_ok"], r
