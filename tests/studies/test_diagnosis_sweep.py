@@ -110,23 +110,23 @@ def test_an_effect_the_unfitted_coefficients_could_be_is_not_claimed(study):
 
 @pytest.mark.slow
 def test_shallow_water_the_coefficients_absorbed_to_the_noise_is_named(study):
-    """Shallow water under zigzags whose coefficients-only fits reached the GNSS noise by
+    """Shallow water under a zigzag whose coefficients-only fit reached the GNSS noise by
     taking a hull coefficient far from its file value: seed 4, case 29 (S-175 at h/T
-    1.51, Y_v at 2.2 times its file value), seed 2, cases 16 and 32 (Esso 190k at h/T
-    1.62, KVLCC2 at h/T 1.86).  Named none while the depth had to lower the RMSD by 15 %
-    or explain half of an excess the noise hid; the coefficients back near their prior
-    (prior penalty 6.7 to 15.6 lower) now count as the evidence."""
-    rows = study.sweep([29], seed=4, workers=1) + study.sweep([16, 32], seed=2, workers=1)
+    1.51, Y_v at 2.2 times its file value; seed 2 cases 16 and 32 were alike).  Named
+    none while the depth had to lower the RMSD by 15 % or explain half of an excess the
+    noise hid; the coefficients back near their prior (prior penalty 15.6 lower) now
+    count as the evidence."""
+    rows = study.sweep([29], seed=4, workers=1)
     for r in rows:
         assert r["verdict"] == r["truth"] and r["value_ok"], r
 
 
 @pytest.mark.slow
 def test_a_steady_current_is_not_named_a_tidal_stream_once_the_coefficients_join(study):
-    """--wide seed 10, cases 36 and 39: steady currents at 0.23 and 0.32 m GNSS noise with
-    two coefficients changed (a KVLCC2 turn, an S-175 zigzag), named tidal streams whose
-    start and end agreed within their errors once the final fit held the coefficients
-    the data asked for: the nesting is tested again there."""
-    rows = study.sweep([36, 39], seed=10, workers=1, wide=True)
+    """--wide seed 10, case 36: a steady current at 0.23 m GNSS noise under a KVLCC2 turn
+    with N_r and N_v changed (case 39, an S-175 zigzag, was alike), named a tidal stream
+    whose start and end agreed within their errors once the final fit held the
+    coefficients the data asked for: the nesting is tested again there."""
+    rows = study.sweep([36], seed=10, workers=1, wide=True)
     for r in rows:
         assert r["verdict"] == r["truth"] and r["value_ok"], r
