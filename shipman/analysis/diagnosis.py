@@ -497,10 +497,10 @@ def diagnose(problem: FitProblem, initial=None, loss="linear", max_iterations=50
             model, k_model = _eliminate(union, race, model, k_model, chosen, steps, rows,
                                         max_iterations, loss, progress)
     final, measured = None, None
+    by_name = {c.name: c for c in cands}
     while auto_params and chosen:
         final = _augment(p0, spare, union, model, chosen, rows, m, max_iterations, loss,
                          progress) or _in_own_layout(p0, union, model, chosen)
-        by_name = {c.name: c for c in cands}
         weak, measured = _unfitted_failure(p0, spare, *final, chosen, rows, loss, progress,
                                            by_name)
         if weak is None:
