@@ -501,15 +501,14 @@ def diagnose(problem: FitProblem, initial=None, loss="linear", max_iterations=50
     while auto_params and chosen:
         final = _augment(p0, spare, union, model, chosen, rows, m, max_iterations, loss,
                          progress) or _in_own_layout(p0, union, model, chosen)
-        weak, measured = _unfitted_failure(p0, spare, *final, chosen, rows, loss, progress,
-                                           by_name)
+        weak, s, measured = _unfitted_failure(p0, spare, *final, chosen, rows, loss, progress,
+                                              by_name)
         if weak is None:
             break
         # without it, or with the simpler it nests, from the model before the coefficients
         # were added, and again
         i = chosen.index(weak)
-        if rows[-1].get("instead_of"):
-            s = by_name[weak.simpler[0]]
+        if s is not None:
             model = _refit_simpler(union, model, weak, s, max_iterations, loss, progress)
             chosen[i], steps[i] = s, dict(steps[i], name=s.name, simpler_than=weak.name)
             k_model += race.k(s) - race.k(weak)
@@ -731,24 +730,29 @@ def _model_error(p0, spare, union, race, model, k_model, chosen, steps, rows, m,
 
 
 def _unfitted_failure(p0, spare, prob, task, chosen, rows, loss, progress, by_name):
-    """The chosen effect that does not stand out from its absence in the final fit once
-    the coefficients that were not fitted are as uncertain as their prior (``prob``:
-    p0's fitted coefficients and any :func:`_augment` added, with the chosen effects;
-    ``task`` its fit), or None.  The Wald statistic with the covariance the diagnosis
-    quotes (:func:`_quoted_errors`: the logged inputs' noise included) plus what those
-    coefficients would add to it (:func:`_unfitted_covariance`), against the threshold
-    of the claim; of those that fail, the weakest (a ``round: unfitted coefficients``
-    row), with ``(evaluation, covariance, quoted errors)``: what it simulated and
-    computed at the final fit (every column and the input noise;
-    :func:`_unfitted_covariance`; :func:`_quoted_errors`), which the conclusion reuses.  An effect the data cannot tell from those coefficients is as much a shift of
-    the ship's own coefficients: a 0.5 m/s wind on the 7-m KVLCC2 where there was none
-    but N_r was changed, a 0.004 m/s current beside a 2.7 m/s wind there, shallow water
-    at h/T 4.6 beside a current on an S-175 turn whose changed Y_v was not fitted.  Two
-    simulations.  Then the richer effects' nesting (:func:`_nesting_failure`; ``by_name``:
-    the candidates)."""
+    """Whether the chosen effects stand out in the final fit once the coefficients that
+    were not fitted are as uncertain as their prior (``prob``: p0's fitted coefficients
+    and any :func:`_augment` added, with the chosen effects; ``task`` its fit;
+    ``by_name``: the candidates).  Returns ``(effect, simpler, measured)``:
+
+    - the weakest effect whose Wald statistic against its absence fails the claim's
+      threshold, with ``None, None`` (a ``round: unfitted coefficients`` row);
+    - else a richer effect whose extra freedom fails (:func:`_nesting_failure`) with the
+      simpler that replaces it, or ``None, None``; and ``measured``, ``(evaluation,
+      covariance, quoted errors)``: what this simulated and computed at the final fit
+      (every column and the input noise; :func:`_unfitted_covariance`;
+      :func:`_quoted_errors`), which the conclusion reuses.
+
+    The covariance is the one the diagnosis quotes (:func:`_quoted_errors`: the logged
+    inputs' noise included) plus what those coefficients would add to it
+    (:func:`_unfitted_covariance`).  An effect the data cannot tell from those
+    coefficients is as much a shift of the ship's own coefficients: a 0.5 m/s wind on
+    the 7-m KVLCC2 where there was none but N_r was changed, a 0.004 m/s current beside
+    a 2.7 m/s wind there, shallow water at h/T 4.6 beside a current on an S-175 turn
+    whose changed Y_v was not fitted.  Two simulations."""
     spare = [n for n in spare if n not in prob.coefficients]
     if not spare:
-        return None, None
+        return None, None, None
     _, G = _logs(prob)
     x = task.x
     with progress.stage("unfitted coefficients",
@@ -758,21 +762,18 @@ def _unfitted_failure(p0, spare, prob, task, chosen, rows, loss, progress, by_na
         quoted = _quoted_errors(prob, x, ev, loss)
         extra = _unfitted_covariance(prob, spare, x)
     fr = quoted[0]
-    tests = {}
-    for c, (_, a, b) in zip(chosen, prob.effect_slices):
-        cov = _block_covariance(fr, a, b)
-        d = x[a:b] - prob.x_init[a:b]
-        tests[c.name] = (float(d @ np.linalg.pinv(cov + extra[a:b, a:b], rcond=1e-12) @ d),
-                         _wald_needed(b - a, G))
+    tests = {c.name: (_wald_beside_unfitted(prob, fr, extra, a, b), _wald_needed(b - a, G))
+             for c, (_, a, b) in zip(chosen, prob.effect_slices)}
     weakest = min(chosen, key=lambda c: tests[c.name][0] / tests[c.name][1])
     wald, need = tests[weakest.name]
     if wald >= need:
-        return _nesting_failure(prob, chosen, fr, extra, G, rows, by_name), (ev, extra, quoted)
+        richer = _nesting_failure(prob, chosen, fr, extra, G, rows, by_name)
+        return (richer, richer and by_name[richer.simpler[0]], (ev, extra, quoted))
     rows.append({"name": weakest.name, "round": "unfitted coefficients",
                  "wald_with_unfitted": wald, "wald_needed": need,
                  "beside": "+".join(c.name for c in chosen if c is not weakest),
                  "removed": True})
-    return weakest, None
+    return weakest, None, None
 
 
 def _nesting_failure(prob, chosen, fr, extra, G, rows, by_name):
@@ -790,9 +791,7 @@ def _nesting_failure(prob, chosen, fr, extra, G, rows, by_name):
         if c.simpler is None or c.simpler[0] not in by_name:
             continue
         R = np.asarray(c.simpler[2](len(prob.data)), float)
-        d = R @ (fr.x[a:b] - prob.x_init[a:b])
-        C = R @ (_block_covariance(fr, a, b) + extra[a:b, a:b]) @ R.T
-        tests[c.name] = (c, float(d @ np.linalg.pinv(C, rcond=1e-12) @ d),
+        tests[c.name] = (c, _wald_beside_unfitted(prob, fr, extra, a, b, R),
                          _wald_needed(R.shape[0], G))
     if not tests:
         return None
@@ -1132,13 +1131,29 @@ def _robust_wald(union, task, c, contrast=None) -> tuple[float, float]:
         # contrast rows act on the parameters in their own units: rescale to z
         R = np.asarray(contrast, float) * sc[pos][None, :]
         theta, C = R @ theta, R @ C @ R.T
-    wald = float(theta @ np.linalg.pinv(C, rcond=1e-12) @ theta)
+    wald = _wald(theta, C)
     k = theta.size
     if clustered:
         return wald, _wald_needed(k, G)
     # the misfit inflates the standard errors the diagnosis quotes (_inflate): the same here
     data = ev.chi2 - _prior_penalty(union, task)
     return wald / max(1.0, data / max(ev.r.size - cols.size, 1)), _wald_needed(k, G)
+
+
+def _wald(theta, C) -> float:
+    """The Wald statistic theta' C^+ theta of parameters ``theta`` with covariance ``C``."""
+    return float(theta @ np.linalg.pinv(C, rcond=1e-12) @ theta)
+
+
+def _wald_beside_unfitted(prob, fr, extra, a, b, contrast=None) -> float:
+    """The Wald statistic of the effect at ``a:b`` of the final fit ``fr`` against its
+    absence (or of ``contrast @ theta = 0``, a simpler effect it nests), with the quoted
+    covariance plus ``extra``, what the coefficients not fitted would add."""
+    d = fr.x[a:b] - prob.x_init[a:b]
+    C = _block_covariance(fr, a, b) + extra[a:b, a:b]
+    if contrast is not None:
+        d, C = contrast @ d, contrast @ C @ contrast.T
+    return _wald(d, C)
 
 
 def _wald_needed(k: int, logs: int) -> float:
@@ -1258,7 +1273,7 @@ def _quoted_errors(prob, x, ev, loss):
     return fr, red, remaining, complete
 
 
-def _unfitted_covariance(prob, spare, x, step=False):
+def _unfitted_covariance(prob, spare, x):
     """What fitting the coefficients that were not fitted would add to the covariance of
     the fitted parameters, each with its prior (:mod:`.prior`): the Gauss-Newton
     covariance of the problem with every coefficient fitted, less that of ``prob``, both
@@ -1267,12 +1282,10 @@ def _unfitted_covariance(prob, spare, x, step=False):
     Theory, sec. 3.2); their difference is positive semi-definite (a Schur complement).
     The data's information on the held coefficients counts: a coefficient the fit would
     have moved had it been wrong adds little.  In ``prob``'s parameter units and layout;
-    None without such coefficients.  With ``step``, ``(covariance, dx)``: also the
-    Gauss-Newton step of ``prob``'s parameters were those coefficients fitted too (the
-    linearised shift of the estimates they would bring)."""
+    None without such coefficients."""
     spare = [n for n in spare if n not in prob.coefficients]
     if not spare or not prob.prior:
-        return (None, None) if step else None
+        return None
     wide = prob.with_coefficients(list(prob.coefficients) + spare)
     ev = wide.evaluate([Request(wide.embed(x, prob), columns=wide.all_columns())])[0]
     Js = ev.J * wide.scale[None, :]
@@ -1286,11 +1299,7 @@ def _unfitted_covariance(prob, spare, x, step=False):
     alone = np.linalg.pinv(Aoo, rcond=1e-12, hermitian=True)
     every = np.linalg.pinv(M, rcond=1e-12, hermitian=True)
     w, V = np.linalg.eigh(0.5 * (every - alone + (every - alone).T))
-    cov = (V * np.clip(w, 0.0, None)) @ V.T * np.outer(prob.scale, prob.scale)
-    if not step:
-        return cov
-    dz = np.linalg.lstsq(Js, -ev.r, rcond=None)[0]
-    return cov, dz[own] * prob.scale
+    return (V * np.clip(w, 0.0, None)) @ V.T * np.outer(prob.scale, prob.scale)
 
 
 def _as_result(p0, union, task, loss):
