@@ -45,6 +45,8 @@ from .yamlfile import load_yaml
 RHO_SEA = 1025.0  # [kg/m^3]
 #: no quantity in a ship file is this large in SI units (mass of a ULCC ~ 5e8 kg)
 MAX_MAGNITUDE = 1e12
+#: more coefficients missing than this are named in one line, the first few of them
+MAX_MISSING_LISTED = 4
 
 #: particulars every model understands: key -> (check, description)
 GENERIC_PARTICULARS = {
@@ -496,13 +498,20 @@ def ship_from_dict(data: Any, source: str | None = None) -> Ship:
                             f"{', ...' if len(missing) > 4 else ''}); they are estimated from "
                             f"the particulars once the problems above are fixed")
             missing = []
+        unestimated = [k for k in missing if k not in values]
         for key in missing:
             if key in values:
                 coefficients[key] = float(values[key])
                 estimated.append(key)
-            else:
-                problems.append(f"coefficients.{key}: missing and cannot be estimated from "
-                                f"the particulars ({required[key]})")
+        if len(unestimated) > MAX_MISSING_LISTED:
+            # a file that gives none of a model's coefficients: one line, not one per key
+            problems.append(f"coefficients: {len(unestimated)} missing that the "
+                            f"{data.get('model')} model cannot estimate from the particulars "
+                            f"({', '.join(unestimated[:MAX_MISSING_LISTED])}, ...); give them "
+                            f"(the model's keys are in docs/ship-file.md)")
+        else:
+            problems.extend(f"coefficients.{key}: missing and cannot be estimated from the "
+                            f"particulars ({required[key]})" for key in unestimated)
 
     for key in ("windage", "waves", "metadata"):
         if key in data and data[key] is not None and not isinstance(data[key], Mapping):

@@ -195,3 +195,22 @@ def test_the_block_coefficient_gives_the_displacement_when_neither_volume_nor_ma
         "for CB x Lpp_m x B_m x T_m)"]
     bad = _problems(_with("kvlcc2.yaml", particulars__displacement_m3=None, particulars__CB=1.5))
     assert len(bad) == 1 and bad[0].startswith("particulars.CB: "), bad
+
+
+def test_a_model_file_without_its_coefficients_is_one_problem_naming_the_first_few():
+    d = _ship_dict("esso_190k.yaml")
+    given = sorted(d["coefficients"])
+    d["coefficients"] = {}
+    with pytest.raises(InputError) as err:
+        ship_from_dict(d, source="bare.yaml")
+    (line,) = [p for p in err.value.problems if p.startswith("coefficients")]
+    assert line.startswith(f"coefficients: {len(given)} missing that the "
+                           f"vbg_tanker model cannot estimate")
+    assert "docs/ship-file.md" in line
+    # a few missing are still named one by one, each with what it is
+    d["coefficients"] = {k: v for k, v in _ship_dict("esso_190k.yaml")["coefficients"].items()
+                         if k not in ("Xuu", "Yvv")}
+    with pytest.raises(InputError) as err:
+        ship_from_dict(d, source="bare.yaml")
+    assert sorted(p.split(":")[0] for p in err.value.problems) == \
+        ["coefficients.Xuu", "coefficients.Yvv"]
