@@ -483,11 +483,14 @@ def diagnose(problem: FitProblem, initial=None, loss="linear", max_iterations=50
         chosen.append(c)
         steps.append(info)
         model, k_model = task, k_model + race.k(c)
+    beside_added = (lambda model, chosen: _stands_beside_added(
+        p0, spare, union, model, chosen, m, max_iterations, loss, progress)) \
+        if auto_params and spare else None
     if chosen:
         model, k_model = _simplify(union, race, model, k_model, chosen, steps, cands, rows, m,
                                    max_iterations, loss, progress)
         model, k_model = _eliminate(union, race, model, k_model, chosen, steps, rows,
-                                    max_iterations, loss, progress)
+                                    max_iterations, loss, progress, beside_added)
         n_chosen = len(chosen)
         model, k_model = _model_error(p0, spare, union, race, model, k_model, chosen, steps,
                                       rows, m, max_iterations, loss, progress)
@@ -495,7 +498,7 @@ def diagnose(problem: FitProblem, initial=None, loss="linear", max_iterations=50
             model, k_model = _simplify(union, race, model, k_model, chosen, steps, cands, rows,
                                        m, max_iterations, loss, progress)
             model, k_model = _eliminate(union, race, model, k_model, chosen, steps, rows,
-                                        max_iterations, loss, progress)
+                                        max_iterations, loss, progress, beside_added)
     final, measured = None, None
     by_name = {c.name: c for c in cands}
     while auto_params and chosen:
@@ -626,14 +629,19 @@ def _refit_without(union, model, c, stage, max_iterations, loss, progress):
 
 
 def _eliminate(union, race, model, k_model, chosen, steps, rows, max_iterations, loss,
-               progress):
+               progress, beside_added=None):
     """A backward step: in the joint fit of every chosen effect, an effect whose
     parameters are no longer told from its absence (robust Wald test, as at its
     choice) is removed and the rest re-fitted, the weakest first.  Effects found one
     at a time can each look significant and yet, together, explain the same part of
     the misfit (on real data a slowly changing current and the logged wind).  First,
     an effect whose estimate the joint fit has carried outside its plausible range or
-    to a bound is removed: it could not have been claimed there."""
+    to a bound is removed: it could not have been claimed there.
+
+    ``beside_added`` (``--params auto``; :func:`_stands_beside_added`): before an effect
+    is removed for its Wald statistic, the test is repeated with the coefficients the
+    data still ask for added to the fit; when every chosen effect passes there, none is
+    removed (the final fit holds those coefficients, :func:`_augment`)."""
     trial_names = [td.name for td in union.data]
     while chosen:
         why = {c.name: _implausible(union, c, model.x, trial_names) for c in chosen}
@@ -644,6 +652,16 @@ def _eliminate(union, race, model, k_model, chosen, steps, rows, max_iterations,
             min(chosen, key=lambda c: walds[c.name] / need[c.name])
         if not why[weakest.name] and walds[weakest.name] >= need[weakest.name]:
             return model, k_model
+        if not why[weakest.name] and beside_added is not None:
+            held = beside_added(model, chosen)
+            if held is not None:
+                added, tests_added = held
+                rows.append({"name": weakest.name, "round": "elimination",
+                             "wald": walds[weakest.name], "wald_needed": need[weakest.name],
+                             "coefficients_beside": added,
+                             "wald_beside_coefficients": tests_added[weakest.name][0],
+                             "removed": False})
+                return model, k_model
         task = _refit_without(union, model, weakest, "elimination", max_iterations, loss,
                               progress)
         i = chosen.index(weakest)
@@ -655,6 +673,29 @@ def _eliminate(union, race, model, k_model, chosen, steps, rows, max_iterations,
         del chosen[i], steps[i]
         model, k_model = task, k_model - race.k(weakest)
     return model, k_model
+
+
+def _stands_beside_added(p0, spare, union, model, chosen, m, max_iterations, loss,
+                         progress):
+    """Whether every chosen effect passes its robust Wald test once the coefficients that
+    the data still ask for beside them join the fit (:func:`_augment`): ``(added,
+    {name: (wald, needed)})``, or None when no coefficient is asked for or one effect
+    fails there.  ``--params auto`` chose the fitted set at the ship file's values; a
+    changed coefficient left out of it leaves a misfit growing along the whole run,
+    whose correlation in time makes the autocorrelation-robust errors of a real effect
+    large: a 0.32 m/s current under an Esso 190k zigzag with N_ccd and Y_uv changed and
+    not fitted (Wald 4.3 against 13.8, position RMSD 1.7 m at 0.07 m GNSS noise; with
+    them fitted, 0.11 m and the current within 0.003 m/s)."""
+    scratch = []
+    final = _augment(p0, spare, union, model, chosen, scratch, m, max_iterations, loss,
+                     progress)
+    if final is None:
+        return None
+    prob, task = final
+    tests = {c.name: _robust_wald(prob, task, c) for c in chosen}
+    if any(w < need for w, need in tests.values()):
+        return None
+    return [r["name"] for r in scratch if r["kept"]], tests
 
 
 def _model_error(p0, spare, union, race, model, k_model, chosen, steps, rows, m,

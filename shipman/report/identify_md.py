@@ -109,6 +109,8 @@ def identify_markdown(summary: dict, timing: dict | None = None) -> str:
                     name = f"{name} instead of {c['instead_of']}"
                 elif c.get("coefficients_instead"):
                     name = f"{', '.join(c['coefficients_instead'])} instead of {name}"
+                elif c.get("coefficients_beside"):
+                    name = f"{name} kept beside {', '.join(c['coefficients_beside'])}"
                 rows.append((c["round"], name, _g(c.get("predicted_chi2_drop")), _g(c.get("delta_bic")),
                              fmt_cell(ra.get("position_m")), fmt_cell(ra.get("heading_deg"))))
             parts += ["Candidates (score test, then full fits of the plausible ones), by round:", "",

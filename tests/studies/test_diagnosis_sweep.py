@@ -130,3 +130,14 @@ def test_a_steady_current_is_not_named_a_tidal_stream_once_the_coefficients_join
     rows = study.sweep([36], seed=10, workers=1, wide=True)
     for r in rows:
         assert r["verdict"] == r["truth"] and r["value_ok"], r
+
+
+@pytest.mark.slow
+def test_a_current_is_kept_when_it_stands_out_beside_the_coefficients_the_data_ask_for(study):
+    """--wide seed 11, case 34: a 0.32 m/s current under an Esso 190k zigzag at 0.07 m GNSS
+    noise, with N_ccd and Y_uv changed and not among the sensitivities' picks, was removed
+    by elimination (robust Wald 4.3 against 13.8, the unfitted coefficients' misfit
+    correlated along the run) and the verdict was none at 8.4 m; with the coefficients the
+    data ask for beside it, the current stands out and is named."""
+    (r,) = study.sweep([34], seed=11, workers=1, wide=True)
+    assert r["verdict"] == r["truth"] == "current" and r["value_ok"], r
