@@ -331,7 +331,9 @@ def identify_to_run(ship_path, trial_paths, params="auto", method="batch-lm", ob
                             "std": {n: float(r1.std[i]) for i, n in enumerate(names)},
                             "rmsd_final": r1.rmsd_final[0], "iterations": r1.iterations,
                             "success": r1.success})
-    final_res, final_problem = res, problem
+    # the coefficients-only result's own problem: a diagnosis that ran a second pass
+    # (diagnosis.widened) fitted more coefficients than ``problem``
+    final_res, final_problem = res, res.problem
     if diag is not None and diag.final_fit is not None:
         final_res, final_problem = diag.final_fit, diag.final_fit.problem
     meta = {"by": f"shipman {__version__} identify", "method": method,

@@ -190,6 +190,10 @@ SHALLOW_PROBES = (4.0, 3.0, 2.5, 2.1, 1.8, 1.6, 1.45, 1.35, 1.27, 1.2, 1.12)
 WIND_PROBES = (1.0, 1.5, 2.0, 3.0)
 
 
+#: rudder indicator offsets [deg] the rudder-bias candidate's race may start from
+RUDDER_BIAS_PROBES = (-3.0, -1.5, 1.5, 3.0)
+
+
 #: keys of a waves declaration that the :class:`~shipman.environment.waves.Waves` effect
 #: takes per batch member; the others (period or wave length, spectrum, method) are fixed
 #: when it is built and bound, so members that differ in them need effects of their own
@@ -549,7 +553,8 @@ def catalogue(ship, trials, given=()) -> list[Candidate]:
         Candidate("rudder_bias", ("offset_deg",), (0.5,), ((-10.0, 10.0),), _rudder_bias_apply,
                   _report_simple(("offset_deg",)),
                   plausible=lambda p: None if abs(p["offset_deg"]) <= 4.0 else
-                  f"a rudder indicator {p['offset_deg']:+.1f} deg off is beyond what a trial would not notice (4 deg)"),
+                  f"a rudder indicator {p['offset_deg']:+.1f} deg off is beyond what a trial would not notice (4 deg)",
+                  probes=tuple((v,) for v in RUDDER_BIAS_PROBES)),
         Candidate("heading_bias", ("offset_deg",), (0.5,), ((-30.0, 30.0),), _heading_bias_apply,
                   _report_simple(("offset_deg",)),
                   plausible=lambda p: None if abs(p["offset_deg"]) <= 10.0 else

@@ -44,7 +44,9 @@ The diagnosis of an identification (:func:`diagnose`):
    with ``--params auto``, the coefficients not fitted that the data still ask for
    join the final fit (:func:`_augment`), and an effect that cannot be told from those
    still not fitted is removed (:func:`_unfitted_failure`), a richer one whose extra
-   freedom cannot gives way to the simpler it nests (:func:`_nesting_failure`);
+   freedom cannot gives way to the simpler it nests (:func:`_nesting_failure`); and a
+   pass that claims nothing above the noise runs once more with the coefficients the
+   coefficients-only fit asks for (:func:`_widened`);
 6. **says it**, with the estimates, their uncertainty and what each effect
    bought, and says as plainly what remains: residual windows still above the
    noise after the chosen effects (where, with their signature) make the
@@ -82,6 +84,9 @@ MAX_EFFECTS = 3
 LATER_ROUND_FACTOR = 2.0    # predicted dBIC an added effect needs, in units of MIN_DELTA_BIC
 COEFFICIENT_ITERATIONS = 3  # coefficients-only iterations before outliers and the screening
 SCREEN_FRACTION = 0.1       # fit candidates predicted to do at least this share of the best
+#: the first round is screened again when nothing was claimed and the coefficients-only
+#: fit, converged, ends below this share of the chi-square it was screened at
+RESCREEN_SHARE = 0.1
 FAR_START_ITERATIONS = 3    # iterations a race task from the ship file's coefficients runs unpruned
 #: an effect is claimed only when its robust Wald statistic exceeds the chi-square
 #: quantile at this level (k = its parameter count)
@@ -271,12 +276,17 @@ class Diagnosis:
     #: RMSD of the fit with the effects before they were added
     coefficients_added: list = field(default_factory=list)
     rmsd_before_coefficients_added: dict | None = None
+    #: the first pass claimed nothing far above the noise and the diagnosis ran again with
+    #: the coefficients the data asked for (:func:`_widened`): ``{coefficients,
+    #: rmsd_coefficients_only}`` of that first pass, else None
+    widened: dict | None = None
 
     def to_dict(self) -> dict:
         """The ``diagnosis`` block of summary.json."""
         return {"verdict": self.verdict, "effects": self.effects, "mismatch": self.mismatch,
                 "coefficients_added": self.coefficients_added,
                 "rmsd_before_coefficients_added": self.rmsd_before_coefficients_added,
+                "widened": self.widened,
                 "candidates": self.candidates, "unexplained": self.unexplained,
                 "complete": self.complete, "remaining": self.remaining,
                 "alternatives": self.alternatives, "flags": self.flags,
@@ -404,6 +414,34 @@ def diagnose(problem: FitProblem, initial=None, loss="linear", max_iterations=50
              progress=None, coefficients_only=None, spare=(), auto_params=False) -> Diagnosis:
     """Fit the coefficients and diagnose what they leave unexplained (module docstring).
 
+    Arguments as :func:`_diagnose_pass`.  With ``auto_params``, a pass that claims
+    nothing and leaves the fit above the noise is followed by one more with the spare
+    coefficients the data ask for beside the fitted set (:func:`_widened`)."""
+    progress = as_progress(progress)
+    d = _diagnose_pass(problem, initial, loss, max_iterations, progress, coefficients_only,
+                       spare, auto_params)
+    if not auto_params or d.verdict != "none" or d.complete:
+        return d
+    wider = _widened(problem, d.coefficients_only, spare, loss, max_iterations, progress)
+    if wider is None:
+        return d
+    prob, rows = wider
+    added = [r["name"] for r in rows]
+    d2 = _diagnose_pass(prob, None, loss, max_iterations, progress, None,
+                        [n for n in spare if n not in added], auto_params)
+    d2.candidates = rows + d2.candidates
+    d2.coefficients_added = added + d2.coefficients_added
+    d2.rmsd_before_coefficients_added = None
+    d2.widened = {"coefficients": added, "fitted": list(problem.coefficients),
+                  "rmsd_coefficients_only": d.rmsd_coefficients_only}
+    return d2
+
+
+def _diagnose_pass(problem: FitProblem, initial=None, loss="linear", max_iterations=50,
+                   progress=None, coefficients_only=None, spare=(),
+                   auto_params=False) -> Diagnosis:
+    """One pass of the diagnosis over the fitted set of ``problem``.
+
     ``problem``: the coefficients-only problem; ``initial``: an evaluation at
     its start with the Jacobian, if one was made; ``coefficients_only``: a
     coefficients-only fit already made (another method), from whose optimum
@@ -439,16 +477,21 @@ def diagnose(problem: FitProblem, initial=None, loss="linear", max_iterations=50
     coef_task, k_model = model, n0
     rows = []           # one per candidate and round
     chosen, steps, alternatives = [], [], []
-    for round_no in range(MAX_EFFECTS):
+    round_no, again = 0, False
+    while round_no < MAX_EFFECTS:
         left = [c for c in cands if c not in chosen
                 and not any(c.name in g and any(o.name in g for o in chosen) for g in EXCLUSIVE)]
         if not left:
             break
+        screened_at = model.evaluation.chi2
         with progress.stage("screening", f"round {round_no + 1}: {len(left)} candidates"):
             scores, starts, probed = _screen(union, model, left,
                                              round_no == 0 and coef.iterations > 0)
         table = {c.name: {"name": c.name, "round": round_no + 1, "parameters": race.k(c),
                           "predicted_chi2_drop": scores.get(c.name, 0.0)} for c in left}
+        if again:
+            for row in table.values():
+                row["screened_again"] = True
         for name, (_, drop) in probed.items():
             table[name]["probe_chi2_drop"] = drop
         if chosen:
@@ -469,13 +512,17 @@ def diagnose(problem: FitProblem, initial=None, loss="linear", max_iterations=50
              and (scores.get(c.name, 0) >= SCREEN_FRACTION * best_gain
                   or gain[c.name] > scores.get(c.name, 0))],
             key=lambda c: -(gain[c.name] - race.k(c) * math.log(m)))[:MAX_FULL_FITS]
-        if not screened:
-            break
-        with progress.stage("candidate fits", ", ".join(c.name for c in screened)):
-            best = race.run(model, k_model, screened, starts, probed)
-        step = _choose(union, race, model, k_model, screened, best, cands, table, m,
-                       max_iterations, loss, progress, chosen)
+        step = None
+        if screened:
+            with progress.stage("candidate fits", ", ".join(c.name for c in screened)):
+                best = race.run(model, k_model, screened, starts, probed)
+            step = _choose(union, race, model, k_model, screened, best, cands, table, m,
+                           max_iterations, loss, progress, chosen)
         if step is None:
+            if round_no == 0 and not again and _screened_far(union, coef_task, screened_at,
+                                                               max_iterations, loss, progress):
+                again = True
+                continue
             break
         c, task, info = step
         if info.get("alike"):
@@ -483,6 +530,7 @@ def diagnose(problem: FitProblem, initial=None, loss="linear", max_iterations=50
         chosen.append(c)
         steps.append(info)
         model, k_model = task, k_model + race.k(c)
+        round_no += 1
     beside_added = (lambda model, chosen: _stands_beside_added(
         p0, spare, union, model, chosen, m, max_iterations, loss, progress)) \
         if auto_params and spare else None
@@ -526,6 +574,20 @@ def diagnose(problem: FitProblem, initial=None, loss="linear", max_iterations=50
             _finish_task(union, coef_task, max_iterations, loss, progress, pruned=True)
     return _conclude(p0, union, coef_task, model, chosen, steps, rows, outliers, alternatives,
                      loss, progress, final, spare, measured)
+
+
+def _screened_far(union, coef_task, screened_at, max_iterations, loss, progress) -> bool:
+    """Converge the coefficients-only task (the first round claimed nothing) and say
+    whether it ends below :data:`RESCREEN_SHARE` of the chi-square the round was screened
+    at.  The screening runs after a few iterations of the coefficients
+    (:data:`COEFFICIENT_ITERATIONS`); when the ship file's values are far off, the
+    residual there is the coefficients' and the score test of an effect says little of
+    the residual they leave: an S-175 turn in a 0.65 m/s current at 0.07 m GNSS noise,
+    screened at 394 m RMSD, gave the current a predicted drop of 1800 against a
+    chi-square of 6e9; the coefficients, converged, leave 19 m, the current's drift."""
+    with progress.stage("refinement", "coefficients only"):
+        _finish_task(union, coef_task, max_iterations, loss, progress, pruned=True)
+    return coef_task.evaluation.chi2 < RESCREEN_SHARE * screened_at
 
 
 def _simplify(union, race, model, k_model, chosen, steps, cands, rows, m, max_iterations,
@@ -708,8 +770,9 @@ def _model_error(p0, spare, union, race, model, k_model, chosen, steps, rows, m,
     file's values); what is left after that effect is often the hull model's own error,
     which a small effect can absorb.  For each such effect (the last added first) the
     spare coefficients are scored at the joint fit without it (the score test, the
-    model's directions projected out), the ``k`` best (``k`` its parameter count) are
-    fitted in its place with their prior, and when that fit comes within
+    model's directions projected out), the set of ``k`` (its parameter count) predicted
+    to lower the chi-square most (:func:`_best_spare_set`) is fitted in its place with
+    their prior, and when that fit comes within
     :data:`SIMILAR_BIC` of the effect's (same parameter count, both with the prior
     penalty) the effect is not claimed: it is removed, the rest refitted, and the
     coefficients that would explain it are said (``round: model error`` in the
@@ -730,8 +793,8 @@ def _model_error(p0, spare, union, race, model, k_model, chosen, steps, rows, m,
             ev = wide.evaluate([Request(x0, columns=wide.all_columns())])[0]
         sp = np.array([wide.names.index(n) for n in spare], int)
         rest = np.setdiff1d(wide.all_columns(), sp)
-        rp, Je, drop = _spare_scores(ev, wide.scale, rest, sp)
-        top = [spare[i] for i in np.argsort(-drop)[:k_c] if drop[i] > 0]
+        rp, Je, _ = _spare_scores(ev, wide.scale, rest, sp)
+        top = [spare[i] for i in _best_spare_set(Je, rp, k_c)]
         if not top:
             continue
         cols = [spare.index(n) for n in top]
@@ -870,21 +933,7 @@ def _augment(p0, spare, union, model, chosen, rows, m, max_iterations, loss, pro
     beside = "+".join(c.name for c in chosen)
     with progress.stage("coefficients", f"{len(spare)} not fitted, beside {beside}"):
         ev = wide.evaluate([Request(x0, columns=wide.all_columns())])[0]
-    sp = [wide.names.index(n) for n in spare]
-    base = [j for j in wide.all_columns().tolist() if j not in sp]
-    added = []
-    while len(added) < MAX_ADDED_COEFFICIENTS:
-        _, _, drop = _spare_scores(ev, wide.scale, base, sp)
-        order = [i for i in np.argsort(-drop) if spare[i] not in added
-                 and drop[i] - math.log(m) >= MIN_DELTA_BIC]
-        if not order:
-            break
-        pick = order[0]
-        added.append(spare[pick])
-        base.append(sp[pick])
-        rows.append({"name": spare[pick], "round": "coefficients",
-                     "predicted_chi2_drop": float(drop[pick]), "on_top_of": beside,
-                     "kept": True})
+    added = _asked_for(wide, ev, spare, m, rows, beside)
     if not added:
         return None
     narrow = prob.with_coefficients(list(p0.coefficients) + added)
@@ -900,6 +949,62 @@ def _augment(p0, spare, union, model, chosen, rows, m, max_iterations, loss, pro
     return narrow, task
 
 
+def _asked_for(wide, ev, spare, m, rows, beside):
+    """The spare coefficients of ``wide`` the data ask for at evaluation ``ev`` (every
+    column), added greedily by the score test, at most :data:`MAX_ADDED_COEFFICIENTS`,
+    each while it is predicted to lower BIC by :data:`MIN_DELTA_BIC` with those before it
+    projected out; one ``round: coefficients`` row each (``on_top_of``: ``beside``)."""
+    sp = [wide.names.index(n) for n in spare]
+    base = [j for j in wide.all_columns().tolist() if j not in sp]
+    added = []
+    while len(added) < MAX_ADDED_COEFFICIENTS:
+        _, _, drop = _spare_scores(ev, wide.scale, base, sp)
+        order = [i for i in np.argsort(-drop) if spare[i] not in added
+                 and drop[i] - math.log(m) >= MIN_DELTA_BIC]
+        if not order:
+            break
+        pick = order[0]
+        added.append(spare[pick])
+        base.append(sp[pick])
+        rows.append({"name": spare[pick], "round": "coefficients",
+                     "predicted_chi2_drop": float(drop[pick]), "on_top_of": beside,
+                     "kept": True})
+    return added
+
+
+def _widened(problem, coef_fit, spare, loss, max_iterations, progress):
+    """The coefficients-only problem with the spare coefficients its converged fit
+    ``coef_fit`` still asks for (:func:`_asked_for`), and their ``round: coefficients``
+    rows (``before_screening``); None when none is asked for, or the fit with them does
+    not bear the prediction out.  ``--params auto`` ranks the sensitivities at the ship
+    file's values; when a coefficient it did not pick is off, the coefficients it did pick
+    may leave a misfit whose shape no effect's score matches: an S-175 turn in a 0.65 m/s
+    current, Y_v and N_r changed, epsilon and k_0 fitted, left 19 m at 0.07 m GNSS noise
+    and the current was not even fitted.  With Y_v and N_r it is found within 0.001 m/s."""
+    spare = [n for n in spare if n not in problem.coefficients]
+    if not spare:
+        return None
+    wide = problem.with_coefficients(list(problem.coefficients) + spare)
+    x0 = wide.embed(coef_fit.x, problem)
+    with progress.stage("coefficients", f"{len(spare)} not fitted, beside no effect"):
+        ev = wide.evaluate([Request(x0, columns=wide.all_columns())])[0]
+    rows = []
+    added = _asked_for(wide, ev, spare, problem.n_data, rows, "")
+    if not added:
+        return None
+    narrow = problem.with_coefficients(list(problem.coefficients) + added)
+    task = Task(narrow.embed(x0, wide), narrow.all_columns(), label="coefficients added",
+                max_iterations=max_iterations)
+    with progress.stage("coefficients", f"{', '.join(added)} beside the fitted set"):
+        solve_lockstep(narrow, [task], loss=loss, progress=progress)
+    gain = coef_fit.evaluation.chi2 - task.evaluation.chi2
+    if gain - len(added) * math.log(problem.n_data) < MIN_DELTA_BIC:
+        return None
+    for r in rows:
+        r["before_screening"] = True
+    return narrow, rows
+
+
 def _in_own_layout(p0, union, model, chosen):
     """``model`` (a task of ``union``) as ``(problem, task)`` of ``p0`` with the chosen
     effects alone, as :func:`_augment` returns its fit."""
@@ -909,6 +1014,42 @@ def _in_own_layout(p0, union, model, chosen):
                 iterations=model.iterations, done=model.done, success=model.success,
                 message=model.message)
     return prob, task
+
+
+def _best_spare_set(Je, rp, k):
+    """The ``k`` spare columns that together are predicted to lower the chi-square most
+    (``Je``, ``rp``: the projected spare columns and residual of :func:`_spare_scores`):
+    their indices, fewer when no more lowers it.  All pairs are tried (two coefficients
+    may explain together what neither does alone: on an S-175 zigzag with Y_v and N_v
+    changed, N_v alone is predicted to lower it by 150, the two together by 2100, more
+    than any coefficient that ranks first alone); beyond two the best pair is extended one
+    column at a time."""
+    G, b = Je.T @ Je, Je.T @ rp
+    d = np.diag(G)
+    single = np.where(d > 0, b ** 2 / np.where(d > 0, d, 1.0), 0.0)
+    if k < 2 or b.size < 2:
+        return [int(np.argmax(single))] if k >= 1 and single.size and single.max() > 0 else []
+    det = np.outer(d, d) - G ** 2
+    ok = det > 1e-9 * np.outer(d, d)
+    num = d[None, :] * (b ** 2)[:, None] - 2.0 * G * np.outer(b, b) + d[:, None] * (b ** 2)[None, :]
+    pair = np.where(ok, num / np.where(ok, det, 1.0), 0.0)
+    np.fill_diagonal(pair, single)
+    i, j = np.unravel_index(int(np.argmax(pair)), pair.shape)
+    if pair[i, j] <= 0:
+        return []
+    picked = sorted({int(i), int(j)})
+    while len(picked) < k:
+        Q, _ = np.linalg.qr(Je[:, picked])
+        r = rp - Q @ (Q.T @ rp)
+        E = Je - Q @ (Q.T @ Je)
+        nn = np.einsum("ij,ij->j", E, E)
+        drop = np.where(nn > 1e-9 * d, (E.T @ r) ** 2 / np.where(nn > 0, nn, 1.0), 0.0)
+        drop[picked] = 0.0
+        n = int(np.argmax(drop))
+        if drop[n] <= 0:
+            break
+        picked.append(n)
+    return picked
 
 
 def _spare_scores(ev, scale, fitted, spare):

@@ -52,6 +52,18 @@ def _run_cost(summary: dict, timing: dict | None = None) -> str:
 def _added_text(d: dict, final: dict) -> str:
     """The coefficients the final fit holds beside the fitted set, and what they bought
     (the effects' sentences quote the fit before them)."""
+    w = d.get("widened")
+    if w:
+        pos = (w.get("rmsd_coefficients_only") or {}).get("position_m")
+        text = (f"The final fit also holds {', '.join(d['coefficients_added'])}, not in the "
+                f"fitted set: {', '.join(w['fitted'])} alone left the position RMSD at "
+                f"{fmt_cell(pos)} m with no effect standing out, the data asked for "
+                f"{', '.join(w['coefficients'])} beside them, and the diagnosis ran again "
+                f"with them")
+        later = [n for n in d["coefficients_added"] if n not in w["coefficients"]]
+        if later:
+            text += f"; with the effects in the model they ask for {', '.join(later)} as well"
+        return text
     text = (f"The final fit also holds {', '.join(d['coefficients_added'])}, not in the fitted "
             f"set: with the effects in the model the data still ask for them")
     b = d.get("rmsd_before_coefficients_added")

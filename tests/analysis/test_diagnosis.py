@@ -297,6 +297,35 @@ def test_the_score_of_a_spare_coefficient_is_the_chi_square_it_lowers_in_a_linea
     assert drop == pytest.approx([chi2(fitted) - chi2(fitted + [j]) for j in spare], rel=1e-9)
 
 
+def test_the_coefficients_instead_of_an_effect_are_the_best_set_not_the_best_each():
+    """Two columns that explain the residual together but little alone beat one that
+    explains most alone; the chosen set is the exhaustive optimum over pairs, and a third
+    column extends it by the score test with the pair projected out."""
+    from itertools import combinations
+    rng = np.random.default_rng(3)
+    n = 400
+    a = rng.normal(size=n)
+    e = rng.normal(size=n) * 0.05
+    Je = np.column_stack([a + e, -a, rng.normal(size=n), 0.9 * rng.normal(size=n)])
+    Je[:, 2] += 0.3 * e
+    rp = -(Je[:, 0] + Je[:, 1]) * 20.0 + 0.2 * Je[:, 2] + 0.01 * rng.normal(size=n)
+
+    def left(cols):
+        c, *_ = np.linalg.lstsq(Je[:, cols], -rp, rcond=None)
+        return float(np.sum((rp + Je[:, cols] @ c) ** 2))
+
+    single = [left([j]) for j in range(4)]
+    assert sorted(D._best_spare_set(Je, rp, 2)) == [0, 1]
+    assert min(single[0], single[1]) > left([0, 1]) * 10     # neither explains it alone
+    best_pair = min(combinations(range(4), 2), key=lambda p: left(list(p)))
+    assert sorted(best_pair) == [0, 1]
+    assert D._best_spare_set(Je, rp, 1) == [int(np.argmin(single))]
+    three = D._best_spare_set(Je, rp, 3)
+    assert sorted(three[:2]) == [0, 1] and len(three) == 3
+    assert three[2] == min((2, 3), key=lambda j: left([0, 1, j]))
+    assert D._best_spare_set(Je, np.zeros(n), 2) == []
+
+
 def test_model_error_advice_names_what_the_final_fit_holds():
     """The coefficients that explain a model error: held by the final fit, some of them,
     or none (then the --params that would fit them)."""

@@ -141,3 +141,25 @@ def test_a_current_is_kept_when_it_stands_out_beside_the_coefficients_the_data_a
     data ask for beside it, the current stands out and is named."""
     (r,) = study.sweep([34], seed=11, workers=1, wide=True)
     assert r["verdict"] == r["truth"] == "current" and r["value_ok"], r
+
+
+@pytest.mark.slow
+def test_a_rudder_bias_far_from_the_file_values_is_probed_and_not_taken_for_wind(study):
+    """--wide seed 10, case 8: a 2.41 deg rudder bias on an S-175 zigzag with Y_v and N_v
+    7 and 21 % off, 2.8 km from the file's values: the score at zero bias predicted a
+    chi-square drop of 41, the bias was not fitted in the first round and a 17 m/s wind
+    took its place (wind+current).  With the probes the bias is found; the 0.12 m/s
+    current then added along the course is model error (Y_r with N_v explain it, the best
+    pair, where the best two one by one did not)."""
+    (r,) = study.sweep([8], seed=10, workers=1, wide=True)
+    assert r["verdict"] == r["truth"] == "rudder_bias" and r["value_ok"], r
+
+
+@pytest.mark.slow
+def test_a_current_the_chosen_coefficients_hid_is_found_on_a_second_pass(study):
+    """--wide seed 12, case 10: an S-175 turn in a 0.65 m/s current with Y_v and N_r
+    changed; epsilon and k0 fitted left 19 m at 0.07 m GNSS noise and the current was not
+    even fitted (none).  The second pass, with the coefficients the data ask for, names
+    it."""
+    (r,) = study.sweep([10], seed=12, workers=1, wide=True)
+    assert r["verdict"] == r["truth"] == "current" and r["value_ok"], r
