@@ -924,26 +924,34 @@ def _augment(p0, spare, union, model, chosen, rows, m, max_iterations, loss, pro
     from the model's point.  Effects are not tested again: the added coefficients are
     the ship's, with their prior, and only make the estimates honest (``round:
     coefficients`` in the candidates)."""
-    spare = [n for n in spare if n not in p0.coefficients]
+    prob = p0.with_effects([c.block() for c in chosen])
+    return _fit_asked_for(prob, spare, prob.embed(model.x, union), model.evaluation.chi2, m,
+                          rows, "+".join(c.name for c in chosen), max_iterations, loss,
+                          progress)
+
+
+def _fit_asked_for(prob, spare, x, chi2, m, rows, beside, max_iterations, loss, progress):
+    """``prob`` (its fit at ``x``, chi-square ``chi2``) with the spare coefficients the
+    data ask for there (:func:`_asked_for`), converged from ``x``: ``(problem, task)``,
+    or None when none is asked for or the converged chi-square does not fall by
+    :data:`MIN_DELTA_BIC` + k ln m (their rows then ``kept: false``)."""
+    spare = [n for n in spare if n not in prob.coefficients]
     if not spare:
         return None
-    prob = p0.with_effects([c.block() for c in chosen])
-    wide = prob.with_coefficients(list(p0.coefficients) + spare)
-    x0 = wide.embed(model.x, union)
-    beside = "+".join(c.name for c in chosen)
-    with progress.stage("coefficients", f"{len(spare)} not fitted, beside {beside}"):
+    wide = prob.with_coefficients(list(prob.coefficients) + spare)
+    x0 = wide.embed(x, prob)
+    with progress.stage("coefficients", f"{len(spare)} not fitted, beside {beside or 'no effect'}"):
         ev = wide.evaluate([Request(x0, columns=wide.all_columns())])[0]
     added = _asked_for(wide, ev, spare, m, rows, beside)
     if not added:
         return None
-    narrow = prob.with_coefficients(list(p0.coefficients) + added)
+    narrow = prob.with_coefficients(list(prob.coefficients) + added)
     task = Task(narrow.embed(x0, wide), narrow.all_columns(), label="coefficients added",
                 max_iterations=max_iterations)
-    with progress.stage("coefficients", f"{', '.join(added)} beside {beside}"):
+    with progress.stage("coefficients", f"{', '.join(added)} beside {beside or 'the fitted set'}"):
         solve_lockstep(narrow, [task], loss=loss, progress=progress)
-    gain = model.evaluation.chi2 - task.evaluation.chi2
-    if gain - len(added) * math.log(m) < MIN_DELTA_BIC:     # predicted, not reached
-        for row in rows[-len(added):]:
+    if chi2 - task.evaluation.chi2 - len(added) * math.log(m) < MIN_DELTA_BIC:
+        for row in rows[-len(added):]:      # predicted, not reached
             row["kept"] = False
         return None
     return narrow, task
@@ -974,35 +982,24 @@ def _asked_for(wide, ev, spare, m, rows, beside):
 
 def _widened(problem, coef_fit, spare, loss, max_iterations, progress):
     """The coefficients-only problem with the spare coefficients its converged fit
-    ``coef_fit`` still asks for (:func:`_asked_for`), and their ``round: coefficients``
-    rows (``before_screening``); None when none is asked for, or the fit with them does
-    not bear the prediction out.  ``--params auto`` ranks the sensitivities at the ship
-    file's values; when a coefficient it did not pick is off, the coefficients it did pick
-    may leave a misfit whose shape no effect's score matches: an S-175 turn in a 0.65 m/s
-    current, Y_v and N_r changed, epsilon and k_0 fitted, left 19 m at 0.07 m GNSS noise
-    and the current was not even fitted.  With Y_v and N_r it is found within 0.001 m/s."""
-    spare = [n for n in spare if n not in problem.coefficients]
-    if not spare:
-        return None
-    wide = problem.with_coefficients(list(problem.coefficients) + spare)
-    x0 = wide.embed(coef_fit.x, problem)
-    with progress.stage("coefficients", f"{len(spare)} not fitted, beside no effect"):
-        ev = wide.evaluate([Request(x0, columns=wide.all_columns())])[0]
+    ``coef_fit`` still asks for (:func:`_fit_asked_for`), and their ``round:
+    coefficients`` rows (``before_screening``); None when none is asked for, or the fit
+    with them does not bear the prediction out.  ``--params auto`` ranks the
+    sensitivities at the ship file's values; when a coefficient it did not pick is off,
+    the coefficients it did pick may leave a misfit whose shape no effect's score
+    matches: an S-175 turn in a 0.65 m/s current, Y_v and N_r changed, epsilon and k_0
+    fitted, left 19 m at 0.07 m GNSS noise and the current was not even fitted.  With
+    the three coefficients the data asked for there (K_vrr, K_vvv, N_rrphi) the second
+    pass names it, within 0.001 m/s."""
     rows = []
-    added = _asked_for(wide, ev, spare, problem.n_data, rows, "")
-    if not added:
-        return None
-    narrow = problem.with_coefficients(list(problem.coefficients) + added)
-    task = Task(narrow.embed(x0, wide), narrow.all_columns(), label="coefficients added",
-                max_iterations=max_iterations)
-    with progress.stage("coefficients", f"{', '.join(added)} beside the fitted set"):
-        solve_lockstep(narrow, [task], loss=loss, progress=progress)
-    gain = coef_fit.evaluation.chi2 - task.evaluation.chi2
-    if gain - len(added) * math.log(problem.n_data) < MIN_DELTA_BIC:
+    x = problem.embed(coef_fit.x, coef_fit.problem)
+    out = _fit_asked_for(problem, spare, x, coef_fit.evaluation.chi2, problem.n_data, rows,
+                         "", max_iterations, loss, progress)
+    if out is None:
         return None
     for r in rows:
         r["before_screening"] = True
-    return narrow, rows
+    return out[0], rows
 
 
 def _in_own_layout(p0, union, model, chosen):
