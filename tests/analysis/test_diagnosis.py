@@ -153,7 +153,7 @@ def test_a_second_effect_that_unfitted_coefficients_explain_is_model_error(tmp_p
     """wind_unlogged with --params auto: the sensitivity at the ship file's values, where
     the unlogged wind dominates, picks k0 and xR, not the Nr the generator changed.
     After the wind, a 0.02 m/s current lowers the misfit (heading RMSD by 28 %), but Nr
-    and one more coefficient fitted in its place do far better: the current is not
+    and one more coefficient fitted in its place (the best pair) do far better: the current is not
     claimed, and the final fit takes them up beside the wind (the data still ask for
     them there), which brings it to the noise and the wind nearer the truth."""
     t = _truth("wind_unlogged")
@@ -165,10 +165,17 @@ def test_a_second_effect_that_unfitted_coefficients_explain_is_model_error(tmp_p
     assert row["name"] == "current" and row["removed"] and "Nr" in row["coefficients_instead"]
     assert row["chi2"] < row["chi2_with_effect"]
     assert row["params"].startswith(",".join(summary["parameters"]) + ",")
-    # the coefficients that explain the model error are in the final fit, not advice
-    assert set(row["coefficients_instead"]) <= set(d["coefficients_added"])
+    # the coefficients that explain the model error (the best pair without the current,
+    # measured Nr and mx) and those the final fit takes up beside the wind (added one by
+    # one, measured Nr and k1): the words say which it holds, and the --params for the rest
+    held = [n for n in row["coefficients_instead"] if n in d["coefficients_added"]]
+    assert "Nr" in held
     assert list(summary["fit"]["coefficients"]) == summary["parameters"] + d["coefficients_added"]
-    assert "The final fit holds them." in d["unexplained"] and "--params" not in d["unexplained"]
+    if held == row["coefficients_instead"]:
+        assert "The final fit holds them." in d["unexplained"] and "--params" not in d["unexplained"]
+    else:
+        assert (f"The final fit holds {', '.join(held)}; to fit all of them: "
+                f"--params {row['params']}.") in d["unexplained"]
     added = [r for r in d["candidates"] if r["round"] == "coefficients" and r["kept"]]
     assert [r["name"] for r in added] == d["coefficients_added"]
     assert d["complete"]
