@@ -84,9 +84,6 @@ MAX_EFFECTS = 3
 LATER_ROUND_FACTOR = 2.0    # predicted dBIC an added effect needs, in units of MIN_DELTA_BIC
 COEFFICIENT_ITERATIONS = 3  # coefficients-only iterations before outliers and the screening
 SCREEN_FRACTION = 0.1       # fit candidates predicted to do at least this share of the best
-#: the first round is screened again when nothing was claimed and the coefficients-only
-#: fit, converged, ends below this share of the chi-square it was screened at
-RESCREEN_SHARE = 0.1
 FAR_START_ITERATIONS = 3    # iterations a race task from the ship file's coefficients runs unpruned
 #: an effect is claimed only when its robust Wald statistic exceeds the chi-square
 #: quantile at this level (k = its parameter count)
@@ -477,21 +474,16 @@ def _diagnose_pass(problem: FitProblem, initial=None, loss="linear", max_iterati
     coef_task, k_model = model, n0
     rows = []           # one per candidate and round
     chosen, steps, alternatives = [], [], []
-    round_no, again = 0, False
-    while round_no < MAX_EFFECTS:
+    for round_no in range(MAX_EFFECTS):
         left = [c for c in cands if c not in chosen
                 and not any(c.name in g and any(o.name in g for o in chosen) for g in EXCLUSIVE)]
         if not left:
             break
-        screened_at = model.evaluation.chi2
         with progress.stage("screening", f"round {round_no + 1}: {len(left)} candidates"):
             scores, starts, probed = _screen(union, model, left,
                                              round_no == 0 and coef.iterations > 0)
         table = {c.name: {"name": c.name, "round": round_no + 1, "parameters": race.k(c),
                           "predicted_chi2_drop": scores.get(c.name, 0.0)} for c in left}
-        if again:
-            for row in table.values():
-                row["screened_again"] = True
         for name, (_, drop) in probed.items():
             table[name]["probe_chi2_drop"] = drop
         if chosen:
@@ -512,17 +504,13 @@ def _diagnose_pass(problem: FitProblem, initial=None, loss="linear", max_iterati
              and (scores.get(c.name, 0) >= SCREEN_FRACTION * best_gain
                   or gain[c.name] > scores.get(c.name, 0))],
             key=lambda c: -(gain[c.name] - race.k(c) * math.log(m)))[:MAX_FULL_FITS]
-        step = None
-        if screened:
-            with progress.stage("candidate fits", ", ".join(c.name for c in screened)):
-                best = race.run(model, k_model, screened, starts, probed)
-            step = _choose(union, race, model, k_model, screened, best, cands, table, m,
-                           max_iterations, loss, progress, chosen)
+        if not screened:
+            break
+        with progress.stage("candidate fits", ", ".join(c.name for c in screened)):
+            best = race.run(model, k_model, screened, starts, probed)
+        step = _choose(union, race, model, k_model, screened, best, cands, table, m,
+                       max_iterations, loss, progress, chosen)
         if step is None:
-            if round_no == 0 and not again and _screened_far(union, coef_task, screened_at,
-                                                               max_iterations, loss, progress):
-                again = True
-                continue
             break
         c, task, info = step
         if info.get("alike"):
@@ -530,7 +518,6 @@ def _diagnose_pass(problem: FitProblem, initial=None, loss="linear", max_iterati
         chosen.append(c)
         steps.append(info)
         model, k_model = task, k_model + race.k(c)
-        round_no += 1
     beside_added = (lambda model, chosen: _stands_beside_added(
         p0, spare, union, model, chosen, m, max_iterations, loss, progress)) \
         if auto_params and spare else None
@@ -574,20 +561,6 @@ def _diagnose_pass(problem: FitProblem, initial=None, loss="linear", max_iterati
             _finish_task(union, coef_task, max_iterations, loss, progress, pruned=True)
     return _conclude(p0, union, coef_task, model, chosen, steps, rows, outliers, alternatives,
                      loss, progress, final, spare, measured)
-
-
-def _screened_far(union, coef_task, screened_at, max_iterations, loss, progress) -> bool:
-    """Converge the coefficients-only task (the first round claimed nothing) and say
-    whether it ends below :data:`RESCREEN_SHARE` of the chi-square the round was screened
-    at.  The screening runs after a few iterations of the coefficients
-    (:data:`COEFFICIENT_ITERATIONS`); when the ship file's values are far off, the
-    residual there is the coefficients' and the score test of an effect says little of
-    the residual they leave: an S-175 turn in a 0.65 m/s current at 0.07 m GNSS noise,
-    screened at 394 m RMSD, gave the current a predicted drop of 1800 against a
-    chi-square of 6e9; the coefficients, converged, leave 19 m, the current's drift."""
-    with progress.stage("refinement", "coefficients only"):
-        _finish_task(union, coef_task, max_iterations, loss, progress, pruned=True)
-    return coef_task.evaluation.chi2 < RESCREEN_SHARE * screened_at
 
 
 def _simplify(union, race, model, k_model, chosen, steps, cands, rows, m, max_iterations,
