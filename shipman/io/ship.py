@@ -45,7 +45,7 @@ from .yamlfile import load_yaml
 RHO_SEA = 1025.0  # [kg/m^3]
 #: no quantity in a ship file is this large in SI units (mass of a ULCC ~ 5e8 kg)
 MAX_MAGNITUDE = 1e12
-#: more coefficients missing than this are named in one line, the first few of them
+#: coefficients named in a line of missing ones; more missing than this are one line
 MAX_MISSING_LISTED = 4
 
 #: particulars every model understands: key -> (check, description)
@@ -387,6 +387,23 @@ def _check_forms(raw, model, model_name, problems: list[str]) -> tuple[dict, boo
     return forms, ok
 
 
+def _first_few(keys) -> str:
+    """The first :data:`MAX_MISSING_LISTED` of ``keys``, with ``...`` when there are more."""
+    return ", ".join(keys[:MAX_MISSING_LISTED]) + (", ..." if len(keys) > MAX_MISSING_LISTED else "")
+
+
+def _unestimated(keys, required, model) -> list[str]:
+    """The problems of required coefficients neither given nor estimated: one per key
+    with what it is, or, past :data:`MAX_MISSING_LISTED` (a file that gives none of its
+    model's coefficients), one line naming the count and the first few."""
+    if len(keys) > MAX_MISSING_LISTED:
+        return [f"coefficients: {len(keys)} missing that the {model} model cannot estimate "
+                f"from the particulars ({_first_few(keys)}); give them (the model's keys are "
+                f"in docs/ship-file.md)"]
+    return [f"coefficients.{key}: missing and cannot be estimated from the particulars "
+            f"({required[key]})" for key in keys]
+
+
 def ship_from_dict(data: Any, source: str | None = None) -> Ship:
     """Validate a parsed ship definition and build a :class:`Ship`.
 
@@ -494,24 +511,16 @@ def ship_from_dict(data: Any, source: str | None = None) -> Ship:
                 values = {k: v for k, v in values.items() if k not in bad}
         if missing and not estimable and type(model).estimate is not Model.estimate:
             # one line, not one per coefficient: the problems above stop the estimate
-            problems.append(f"coefficients: {len(missing)} not given ({', '.join(missing[:4])}"
-                            f"{', ...' if len(missing) > 4 else ''}); they are estimated from "
-                            f"the particulars once the problems above are fixed")
+            problems.append(f"coefficients: {len(missing)} not given ({_first_few(missing)}); "
+                            f"they are estimated from the particulars once the problems above "
+                            f"are fixed")
             missing = []
-        unestimated = [k for k in missing if k not in values]
         for key in missing:
             if key in values:
                 coefficients[key] = float(values[key])
                 estimated.append(key)
-        if len(unestimated) > MAX_MISSING_LISTED:
-            # a file that gives none of a model's coefficients: one line, not one per key
-            problems.append(f"coefficients: {len(unestimated)} missing that the "
-                            f"{data.get('model')} model cannot estimate from the particulars "
-                            f"({', '.join(unestimated[:MAX_MISSING_LISTED])}, ...); give them "
-                            f"(the model's keys are in docs/ship-file.md)")
-        else:
-            problems.extend(f"coefficients.{key}: missing and cannot be estimated from the "
-                            f"particulars ({required[key]})" for key in unestimated)
+        problems += _unestimated([k for k in missing if k not in values], required,
+                                 data.get("model"))
 
     for key in ("windage", "waves", "metadata"):
         if key in data and data[key] is not None and not isinstance(data[key], Mapping):
