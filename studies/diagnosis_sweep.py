@@ -37,12 +37,22 @@ probes got a start from the other side and speeds of 1 and 2 design speeds:
 - ``--seed 4``: 40 of 40 (39: shallow water at h/T 1.51 under an S-175 zigzag whose
   coefficients-only fit reached the noise with Y_v at 2.2 times its file value, none).
 
-``--wide --seed 10`` (cases beyond the tuned draw): 36 of 40 (33 before a richer effect
-had to stand out from the simpler one beside the coefficients not fitted: two steady
-currents and a current beside a rudder bias named tidal streams) -- shallow water at
-h/T 1.91 and 1.48 under an S-175 zigzag and turn whose coefficients-only fits reach the
-noise (none), at h/T 2.12 for 1.98; a 2.4 deg rudder bias on an S-175 zigzag at 0.25 m
-GNSS noise named wind+current.
+``--wide`` (cases beyond the tuned draw), 40 cases each:
+
+- ``--seed 10``: 38 (36 before a rudder bias had probes of its own and model error was
+  tested with the best set of coefficients, not the best one by one; 33 before a richer
+  effect had to stand out from the simpler one beside the coefficients not fitted) --
+  shallow water under two S-175 zigzags at 2.5 m GNSS noise: none at h/T 1.92, h/T 2.12
+  for 1.98.
+- ``--seed 11``: 38 (37 before an effect failing its Wald test was tested again beside
+  the coefficients the data ask for) -- shallow water under S-175 manoeuvres: h/T 1.39
+  for 1.47, and none at h/T 1.66 under a turn at 2.1 m GNSS noise.
+- ``--seed 12``: 40 (38 before the rudder-bias probes, the best set of coefficients in
+  model error and the second pass with the coefficients the data ask for).
+- ``--seed 13``: 37 (33 before rivals that end near the best were ranked beside the
+  coefficients the data ask for: four winds named waves; 32 before the steps named for
+  seed 12) -- shallow water under two S-175 manoeuvres found 14-15 % deeper than it is,
+  a 2.2 deg rudder bias on the Esso Osaka's zigzag at 1.7 m GNSS noise named a current.
 
 Before the probes of the screening (docs/diagnosis.md: a ladder of depths, winds from
 eight directions), seed 0 had 29 of 40 right: wind 4 of 10, shallow water 0 of 4.

@@ -93,6 +93,11 @@ CLUSTER_MIN_LOGS = 5
 COMPLETE_REDUCED_CHI2 = 2.0  # above this the chosen effects leave the fit above the noise
 #: coefficients not fitted that the final fit may take up beside the chosen effects, at most
 MAX_ADDED_COEFFICIENTS = 3
+#: with ``--params auto``, candidates of a round whose chi-squares end within this factor
+#: of the best are ranked again beside the coefficients the data ask for (:func:`_settle`),
+#: when the best has taken at least this share of the model's chi-square
+RIVAL_CHI2_RATIO = 1.25
+RIVAL_MIN_SHARE = 0.5
 #: effects that nest one another: once one is chosen the others are not added on top
 EXCLUSIVE = ({"current", "tidal_current"}, {"heading_bias", "compass_deviation"})
 
@@ -473,6 +478,12 @@ def _diagnose_pass(problem: FitProblem, initial=None, loss="linear", max_iterati
                  message=coef.message, lam=coef.lam, S=coef.S)
     coef_task, k_model = model, n0
     rows = []           # one per candidate and round
+    beside_added = (lambda model, chosen: _stands_beside_added(
+        p0, spare, union, model, chosen, m, max_iterations, loss, progress)) \
+        if auto_params and spare else None
+    settle = (lambda task, effects, scratch: _augment(p0, spare, union, task, effects, scratch,
+                                                      m, max_iterations, loss, progress)) \
+        if auto_params and spare else None
     chosen, steps, alternatives = [], [], []
     for round_no in range(MAX_EFFECTS):
         left = [c for c in cands if c not in chosen
@@ -509,7 +520,7 @@ def _diagnose_pass(problem: FitProblem, initial=None, loss="linear", max_iterati
         with progress.stage("candidate fits", ", ".join(c.name for c in screened)):
             best = race.run(model, k_model, screened, starts, probed)
         step = _choose(union, race, model, k_model, screened, best, cands, table, m,
-                       max_iterations, loss, progress, chosen)
+                       max_iterations, loss, progress, chosen, settle)
         if step is None:
             break
         c, task, info = step
@@ -518,9 +529,6 @@ def _diagnose_pass(problem: FitProblem, initial=None, loss="linear", max_iterati
         chosen.append(c)
         steps.append(info)
         model, k_model = task, k_model + race.k(c)
-    beside_added = (lambda model, chosen: _stands_beside_added(
-        p0, spare, union, model, chosen, m, max_iterations, loss, progress)) \
-        if auto_params and spare else None
     if chosen:
         model, k_model = _simplify(union, race, model, k_model, chosen, steps, cands, rows, m,
                                    max_iterations, loss, progress)
@@ -1141,7 +1149,7 @@ def _implausible(union, c, x, trial_names) -> str | None:
 
 
 def _choose(union, race, model, k_model, screened, best, cands, table, m, max_iterations,
-            loss, progress, chosen):
+            loss, progress, chosen, settle=None):
     """The round's winner if one is to be claimed: ``(candidate, task, step info)``.
 
     The plausible candidates are tried in order -- first the simplest of those
@@ -1149,7 +1157,8 @@ def _choose(union, race, model, k_model, screened, best, cands, table, m, max_it
     BIC -- up to :data:`MAX_TRIED` of them: one that fails after its refinement
     (no longer plausible, not enough BIC or RMSD gained, robust Wald test failed)
     hands over to the next, which the race may have stopped early only because
-    the failed one led it."""
+    the failed one led it.  ``settle`` (``--params auto``): rivals that end near the
+    best are ranked beside the coefficients the data ask for (:func:`_settle`)."""
     trial_names = [td.name for td in union.data]
     results = []
     for c in screened:
@@ -1169,6 +1178,8 @@ def _choose(union, race, model, k_model, screened, best, cands, table, m, max_it
             results.append((c, t, bic))
     if not results:
         return None
+    if settle is not None:
+        results = _settle(results, model, chosen, settle, table, k_model, race, m, progress)
     best_r = min(results, key=lambda r: r[2])
     alike = [r for r in results if r[2] - best_r[2] < SIMILAR_BIC]
     order = [c.name for c in cands]
@@ -1180,6 +1191,46 @@ def _choose(union, race, model, k_model, screened, best, cands, table, m, max_it
         if step is not None:
             return step
     return None
+
+
+def _settle(results, model, chosen, settle, table, k_model, race, m, progress):
+    """``results`` (``(candidate, task, BIC)`` of a round's plausible candidates) with
+    the BIC of those that end within :data:`RIVAL_CHI2_RATIO` of the best chi-square,
+    when there are two or more of such rivals and the best took at least
+    :data:`RIVAL_MIN_SHARE` of ``model``'s chi-square, as they fit beside the coefficients the
+    data ask for there (``settle``: :func:`_augment`; the effects chosen before stay in
+    the model).  ``--params auto`` chose the fitted set at the ship file's values; when
+    a coefficient it left out is off, what the rivals leave is its misfit, and which of
+    them absorbs more of it decides the race: a 12.8 m/s wind on an S-175 zigzag, Y_v and
+    N_r changed and not fitted, ended at chi-square 17 290 and regular waves at 16 298;
+    with the coefficients the data ask for beside each (Y_r, N_p, K_p beside the waves)
+    the wind fits better.  Of effects that nest one another (:data:`EXCLUSIVE`) the
+    best near the best is fitted so, and the others of its group move by its change of
+    BIC: the race tells them apart, as it does a current from a tidal one.  The fitted
+    rivals' rows get ``beside_coefficients``: those coefficients, the chi-square there
+    and the race's.  The race's task of the winner goes on to be claimed; the final fit takes up
+    the coefficients again (:func:`_augment`)."""
+    def group(c):       # effects that nest one another are told apart by the race
+        return next((tuple(sorted(g)) for g in EXCLUSIVE if c.name in g), (c.name,))
+
+    lowest = min(t.evaluation.chi2 for _, t, _ in results)
+    rivals = {}         # the best of each group near the best
+    for r in sorted(results, key=lambda r: r[1].evaluation.chi2):
+        if r[1].evaluation.chi2 <= RIVAL_CHI2_RATIO * lowest:
+            rivals.setdefault(group(r[0]), r)
+    if len(rivals) < 2 or lowest > (1.0 - RIVAL_MIN_SHARE) * model.evaluation.chi2:
+        return results
+    shift = {}
+    for g, (c, task, bic) in rivals.items():
+        scratch = []
+        with progress.stage("rivals", f"{c.name} beside the coefficients the data ask for"):
+            out = settle(task, chosen + [c], scratch)
+        added = [r["name"] for r in scratch if r["kept"]] if out is not None else []
+        chi2 = out[1].evaluation.chi2 if out is not None else task.evaluation.chi2
+        table[c.name]["beside_coefficients"] = {"coefficients": added, "chi2": chi2,
+                                                "race_chi2": task.evaluation.chi2}
+        shift[g] = _bic(chi2, k_model + race.k(c) + len(added), m) - bic
+    return [(c, t, bic + shift.get(group(c), 0.0)) for c, t, bic in results]
 
 
 def _claim(union, race, model, k_model, c, task, table, m, max_iterations, loss, progress,

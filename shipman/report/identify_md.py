@@ -74,6 +74,26 @@ def _added_text(d: dict, final: dict) -> str:
     return text
 
 
+def _rivals_text(d: dict) -> list[str]:
+    """One sentence per round whose rivals were ranked beside the coefficients the data
+    ask for (``--params auto``; docs/diagnosis.md, "Rivals beside the coefficients"):
+    where the race left each and where those fits took it."""
+    rounds: dict = {}
+    for c in d.get("candidates") or []:
+        if c.get("beside_coefficients"):
+            rounds.setdefault(c["round"], []).append((c["name"], c["beside_coefficients"]))
+    out = []
+    for rnd, rows in rounds.items():
+        race = ", ".join(f"{n} at {_g(b['race_chi2'])}"
+                         for n, b in sorted(rows, key=lambda r: r[1]["race_chi2"]))
+        beside = ", ".join(f"{n} {_g(b['chi2'])}"
+                           + (f" (with {', '.join(b['coefficients'])})" if b["coefficients"] else "")
+                           for n, b in sorted(rows, key=lambda r: r[1]["chi2"]))
+        out.append(f"Round {rnd} was close: the race left {race} (χ²); beside the coefficients "
+                   f"the data ask for, {beside}, and the round ranked them so")
+    return out
+
+
 def identify_markdown(summary: dict, timing: dict | None = None) -> str:
     f = summary["fit"]
     ri, rf = summary["rmsd"]["initial"], summary["rmsd"]["final"]
@@ -103,6 +123,8 @@ def identify_markdown(summary: dict, timing: dict | None = None) -> str:
                 ws = ", ".join(f"{k} ± {_g(wide.get(k), 2)}" for k in e["parameters"] if k in wide)
                 parts += [f"Had every coefficient of the model been fitted with its prior (the "
                           f"others were held at the ship file's values): {ws}.", ""]
+        for t in _rivals_text(d):
+            parts += [t + " (`beside_coefficients` in the candidates; docs/diagnosis.md).", ""]
         if d.get("coefficients_added"):
             parts += [_added_text(d, summary["rmsd"]["final"])
                       + " (rows `coefficients` below; docs/diagnosis.md).", ""]
@@ -198,6 +220,7 @@ def identify_terminal(summary: dict, timing: dict | None = None) -> str:
         lines.append(f"  diagnosis: {d['verdict']}")
         for e in d["effects"]:
             lines.append(f"    {e['evidence']}")
+        lines += [f"    {t}." for t in _rivals_text(d)]
         if d.get("coefficients_added"):
             lines.append(f"    {_added_text(d, rf)}.")
         if d["verdict"] != "none" and d.get("unexplained"):

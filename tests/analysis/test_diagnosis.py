@@ -333,6 +333,55 @@ def test_the_coefficients_instead_of_an_effect_are_the_best_set_not_the_best_eac
     assert D._best_spare_set(Je, np.zeros(n), 2) == []
 
 
+def test_rivals_near_the_best_are_ranked_beside_the_coefficients_the_data_ask_for():
+    """Candidates that end within RIVAL_CHI2_RATIO of the best, once the best took at
+    least RIVAL_MIN_SHARE of the model's chi-square, are ranked by their fit beside the
+    coefficients asked for (the added ones counted in BIC); of effects that nest one
+    another only the best is fitted so and the other moves with it; the rest keep the
+    race's BIC, and a round that is not decisive is left as it ran."""
+    m = 10_000
+    fit = lambda chi2: SimpleNamespace(evaluation=SimpleNamespace(chi2=chi2))
+    cand = lambda name, k: SimpleNamespace(name=name, k=k)
+    race = SimpleNamespace(k=lambda c: c.k)
+    chi2 = {"waves": 16_300.0, "wind": 17_300.0, "current": 16_800.0, "tidal_current": 16_900.0,
+            "position_offset": 40_000.0}
+    ks = {"waves": 3, "wind": 2, "current": 2, "tidal_current": 4, "position_offset": 2}
+    cands = [cand(n, ks[n]) for n in chi2]
+    beside = {"waves": (["Yr", "Nr"], 8_000.0), "wind": (["Yv"], 6_700.0),
+              "current": (["Nr"], 9_000.0)}
+    asked = []
+
+    def settle(task, effects, scratch):
+        name = effects[-1].name
+        asked.append((name, [e.name for e in effects]))
+        added, x2 = beside[name]
+        scratch += [{"name": n, "kept": True} for n in added]
+        return None, fit(x2)
+
+    results = [(c, fit(chi2[c.name]), D._bic(chi2[c.name], 5 + c.k, m)) for c in cands]
+    race_bic = {c.name: bic for c, _, bic in results}
+    table = {c.name: {} for c in cands}
+    out = D._settle(results, fit(6e7), [cand("heading_bias", 1)], settle, table, 5, race, m,
+                    D.as_progress(None))
+    ranked = {c.name: bic for c, _, bic in out}
+    assert sorted(asked) == [(n, ["heading_bias", n]) for n in ("current", "waves", "wind")]
+    assert ranked["wind"] == pytest.approx(D._bic(6_700.0, 5 + 2 + 1, m))
+    assert ranked["waves"] == pytest.approx(D._bic(8_000.0, 5 + 3 + 2, m))
+    current_shift = D._bic(9_000.0, 5 + 2 + 1, m) - race_bic["current"]
+    assert ranked["current"] == pytest.approx(race_bic["current"] + current_shift)
+    assert ranked["tidal_current"] == pytest.approx(race_bic["tidal_current"] + current_shift)
+    assert ranked["position_offset"] == race_bic["position_offset"]
+    assert min(out, key=lambda r: r[2])[0].name == "wind"
+    assert table["wind"]["beside_coefficients"] == {"coefficients": ["Yv"], "chi2": 6_700.0,
+                                                   "race_chi2": 17_300.0}
+    assert "beside_coefficients" not in table["tidal_current"]
+    # the best took less than half of the model's chi-square: the race's ranking stands
+    asked.clear()
+    assert D._settle(results, fit(30_000.0), [], settle, table, 5, race, m,
+                     D.as_progress(None)) == results
+    assert not asked
+
+
 def test_model_error_advice_names_what_the_final_fit_holds():
     """The coefficients that explain a model error: held by the final fit, some of them,
     or none (then the --params that would fit them)."""

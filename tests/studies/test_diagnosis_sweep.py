@@ -163,3 +163,13 @@ def test_a_current_the_chosen_coefficients_hid_is_found_on_a_second_pass(study):
     it."""
     (r,) = study.sweep([10], seed=12, workers=1, wide=True)
     assert r["verdict"] == r["truth"] == "current" and r["value_ok"], r
+
+
+@pytest.mark.slow
+def test_a_wind_and_waves_that_fit_alike_are_told_apart_beside_the_coefficients(study):
+    """--wide seed 13, case 32: a KVLCC2 zigzag at 7.9 kn in an 11.1 m/s wind from 010
+    deg, N_r and N_v changed and not fitted.  The race ended with regular waves 1.2 % below
+    the wind (chi-square 5922 against 5992) and named them; beside the coefficients the
+    data ask for (N_r beside the wind, kappa beside the waves) the wind fits better."""
+    (r,) = study.sweep([32], seed=13, workers=1, wide=True)
+    assert r["verdict"] == r["truth"] == "wind" and r["value_ok"], r
