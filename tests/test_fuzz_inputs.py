@@ -3,11 +3,12 @@
 traceback), and absurd but well-formed inputs (a clear refusal or a correct answer)."""
 
 import copy
+import io
 import math
-import subprocess
-import sys
 import tempfile
+from contextlib import redirect_stderr, redirect_stdout
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -232,8 +233,20 @@ def test_column_maps_validate_or_raise_input_error(scratch, cmap):
 # --- through the CLI ------------------------------------------------------------------------
 
 def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "shipman", *map(str, args)], capture_output=True,
-                          text=True, timeout=300)
+    """The command line in this process (:func:`shipman.cli.main`, what ``python -m
+    shipman`` runs once it is imported; tests/cli run it as a process): the exit code and
+    what it wrote.  An exception it lets out fails the test as a traceback would."""
+    from shipman.cli import main
+    out, err = io.StringIO(), io.StringIO()
+    code = 0
+    with redirect_stdout(out), redirect_stderr(err):
+        try:
+            main([str(a) for a in args])
+        except SystemExit as exc:       # as the interpreter ends a process on it
+            code = exc.code if isinstance(exc.code, int) else int(exc.code is not None)
+            if isinstance(exc.code, str):
+                err.write(exc.code + "\n")
+    return SimpleNamespace(returncode=code, stdout=out.getvalue(), stderr=err.getvalue())
 
 
 def _assert_clean_exit(p, allow_ok=False):
