@@ -1197,19 +1197,22 @@ def _settle(results, model, chosen, settle, table, k_model, race, m, progress):
     """``results`` (``(candidate, task, BIC)`` of a round's plausible candidates) with
     the BIC of those that end within :data:`RIVAL_CHI2_RATIO` of the best chi-square,
     when there are two or more of such rivals and the best took at least
-    :data:`RIVAL_MIN_SHARE` of ``model``'s chi-square, as they fit beside the coefficients the
-    data ask for there (``settle``: :func:`_augment`; the effects chosen before stay in
-    the model).  ``--params auto`` chose the fitted set at the ship file's values; when
-    a coefficient it left out is off, what the rivals leave is its misfit, and which of
-    them absorbs more of it decides the race: a 12.8 m/s wind on an S-175 zigzag, Y_v and
-    N_r changed and not fitted, ended at chi-square 17 290 and regular waves at 16 298;
-    with the coefficients the data ask for beside each (Y_r, N_p, K_p beside the waves)
-    the wind fits better.  Of effects that nest one another (:data:`EXCLUSIVE`) the
-    best near the best is fitted so, and the others of its group move by its change of
-    BIC: the race tells them apart, as it does a current from a tidal one.  The fitted
-    rivals' rows get ``beside_coefficients``: those coefficients, the chi-square there
-    and the race's.  The race's task of the winner goes on to be claimed; the final fit takes up
-    the coefficients again (:func:`_augment`)."""
+    :data:`RIVAL_MIN_SHARE` of ``model``'s chi-square, as they fit beside the
+    coefficients the data ask for there (``settle``: :func:`_augment`; the effects chosen
+    before stay in the model).
+
+    ``--params auto`` chose the fitted set at the ship file's values; when a coefficient
+    it left out is off, what the rivals leave is its misfit, and which of them absorbs
+    more of it decides the race: a 12.8 m/s wind on an S-175 zigzag, Y_v and N_r changed
+    and not fitted, ended at chi-square 17 290 and regular waves at 16 338; beside the
+    coefficients each asks for (Y_v, a_H, N_vvr beside the wind, Y_r, w_P0, N_r beside
+    the waves) the wind reaches 6 716 and the waves 7 974.  Of effects that nest one
+    another (:data:`EXCLUSIVE`) only the best near the best is fitted so, and the others
+    of its group move by its change of BIC: the race tells them apart, as it does a
+    current from a tidal one.  The fitted rivals' rows get ``beside_coefficients``: those
+    coefficients, the chi-square there and the race's.  The race's task of the winner
+    goes on to be claimed; the final fit takes up the coefficients again
+    (:func:`_augment`)."""
     def group(c):       # effects that nest one another are told apart by the race
         return next((tuple(sorted(g)) for g in EXCLUSIVE if c.name in g), (c.name,))
 

@@ -86,9 +86,10 @@ def _rivals_text(d: dict) -> list[str]:
     for rnd, rows in rounds.items():
         race = ", ".join(f"{n} at {_g(b['race_chi2'])}"
                          for n, b in sorted(rows, key=lambda r: r[1]["race_chi2"]))
-        beside = ", ".join(f"{n} {_g(b['chi2'])}"
-                           + (f" (with {', '.join(b['coefficients'])})" if b["coefficients"] else "")
-                           for n, b in sorted(rows, key=lambda r: r[1]["chi2"]))
+        beside = ", ".join(
+            f"{n} {_g(b['chi2'])}" + (f" (with {', '.join(b['coefficients'])})"
+                                      if b["coefficients"] else "")
+            for n, b in sorted(rows, key=lambda r: r[1]["chi2"]))
         out.append(f"Round {rnd} was close: the race left {race} (χ²); beside the coefficients "
                    f"the data ask for, {beside}, and the round ranked them so")
     return out
