@@ -17,7 +17,9 @@ The diagnosis of an identification (:func:`diagnose`):
    win (:func:`~shipman.analysis.least_squares.solve_lockstep`), and chooses
    by the Bayesian information criterion BIC = chi^2 + k ln m, chi^2 including
    the coefficients' prior (:mod:`.prior`), preferring the simpler (fewer
-   parameters, then catalogue order) of two within :data:`SIMILAR_BIC`.  An
+   parameters, then catalogue order) of two within :data:`SIMILAR_BIC` (with
+   ``--params auto``, rivals that end near the best ranked by their fits beside the
+   coefficients the data ask for, :func:`_settle`).  An
    effect is claimed when it lowers BIC by more than :data:`MIN_DELTA_BIC`
    and either lowers the RMSD of position or heading by
    :data:`MIN_IMPROVEMENT` or keeps the coefficients nearer their prior by
