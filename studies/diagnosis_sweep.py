@@ -36,6 +36,9 @@ probes got a start from the other side and speeds of 1 and 2 design speeds:
   the 7-m model, shallow water added to a current on an S-175 turn).
 - ``--seed 4``: 40 of 40 (39: shallow water at h/T 1.51 under an S-175 zigzag whose
   coefficients-only fit reached the noise with Y_v at 2.2 times its file value, none).
+- ``--seed 5`` (first drawn after the rules above were set): 39 of 40 -- a 1.95 deg
+  rudder bias on an Esso 190k zigzag at 1.5 m GNSS noise, none (coefficients-only fit
+  2.17 m).
 
 ``--wide`` (cases beyond the tuned draw), 40 cases each:
 
@@ -53,6 +56,10 @@ probes got a start from the other side and speeds of 1 and 2 design speeds:
   coefficients the data ask for: four winds named waves; 32 before the steps named for
   seed 12) -- shallow water under two S-175 manoeuvres found 14-15 % deeper than it is,
   a 2.2 deg rudder bias on the Esso Osaka's zigzag at 1.7 m GNSS noise named a current.
+- ``--seed 14`` (first drawn after the rivals' ranking was built): 39 (38 without it: a
+  10.3 m/s wind named waves) -- a 1.6 deg rudder bias on an S-175 zigzag found with a
+  13.5 m/s wind on top of it that Y_v and N_r, changed and not fitted, would explain
+  (model error fitted K_r and t_P, the pair its linearised prediction put first).
 
 Before the probes of the screening (docs/diagnosis.md: a ladder of depths, winds from
 eight directions), seed 0 had 29 of 40 right: wind 4 of 10, shallow water 0 of 4.
