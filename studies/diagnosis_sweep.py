@@ -58,8 +58,9 @@ probes got a start from the other side and speeds of 1 and 2 design speeds:
   a 2.2 deg rudder bias on the Esso Osaka's zigzag at 1.7 m GNSS noise named a current.
 - ``--seed 14`` (first drawn after the rivals' ranking was built): 39 (38 without it: a
   10.3 m/s wind named waves) -- a 1.6 deg rudder bias on an S-175 zigzag found with a
-  13.5 m/s wind on top of it that Y_v and N_r, changed and not fitted, would explain
-  (model error fitted K_r and t_P, the pair its linearised prediction put first).
+  13.5 m/s wind on top of it where there was none (Y_v and N_r changed and not fitted;
+  model error fitted K_r and t_P in its place, the pair its linearised prediction put
+  first, and they came 1650 short in chi-square).
 
 Before the probes of the screening (docs/diagnosis.md: a ladder of depths, winds from
 eight directions), seed 0 had 29 of 40 right: wind 4 of 10, shallow water 0 of 4.
