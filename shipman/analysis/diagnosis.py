@@ -104,6 +104,12 @@ RIVAL_MIN_SHARE = 0.5
 EXCLUSIVE = ({"current", "tidal_current"}, {"heading_bias", "compass_deviation"})
 
 
+def _nest_group(name: str) -> tuple:
+    """The effects of :data:`EXCLUSIVE` that nest ``name`` or that it nests, itself
+    included (``(name,)`` for an effect that nests none)."""
+    return next((tuple(sorted(g)) for g in EXCLUSIVE if name in g), (name,))
+
+
 # --------------------------------------------------------------------------- locate
 def locate(problem: FitProblem, ev, k_sigma: float = 3.0) -> list[dict]:
     """Windows where the residual of evaluation ``ev`` leaves the noise band, with
@@ -488,8 +494,8 @@ def _diagnose_pass(problem: FitProblem, initial=None, loss="linear", max_iterati
         if auto_params and spare else None
     chosen, steps, alternatives = [], [], []
     for round_no in range(MAX_EFFECTS):
-        left = [c for c in cands if c not in chosen
-                and not any(c.name in g and any(o.name in g for o in chosen) for g in EXCLUSIVE)]
+        taken = {_nest_group(o.name) for o in chosen}
+        left = [c for c in cands if _nest_group(c.name) not in taken]
         if not left:
             break
         with progress.stage("screening", f"round {round_no + 1}: {len(left)} candidates"):
@@ -1215,14 +1221,11 @@ def _settle(results, model, chosen, settle, table, k_model, race, m, progress):
     coefficients, the chi-square there and the race's.  The race's task of the winner
     goes on to be claimed; the final fit takes up the coefficients again
     (:func:`_augment`)."""
-    def group(c):       # effects that nest one another are told apart by the race
-        return next((tuple(sorted(g)) for g in EXCLUSIVE if c.name in g), (c.name,))
-
     lowest = min(t.evaluation.chi2 for _, t, _ in results)
     rivals = {}         # the best of each group near the best
     for r in sorted(results, key=lambda r: r[1].evaluation.chi2):
         if r[1].evaluation.chi2 <= RIVAL_CHI2_RATIO * lowest:
-            rivals.setdefault(group(r[0]), r)
+            rivals.setdefault(_nest_group(r[0].name), r)
     if len(rivals) < 2 or lowest > (1.0 - RIVAL_MIN_SHARE) * model.evaluation.chi2:
         return results
     shift = {}
@@ -1235,7 +1238,7 @@ def _settle(results, model, chosen, settle, table, k_model, race, m, progress):
         table[c.name]["beside_coefficients"] = {"coefficients": added, "chi2": chi2,
                                                 "race_chi2": task.evaluation.chi2}
         shift[g] = _bic(chi2, k_model + race.k(c) + len(added), m) - bic
-    return [(c, t, bic + shift.get(group(c), 0.0)) for c, t, bic in results]
+    return [(c, t, bic + shift.get(_nest_group(c.name), 0.0)) for c, t, bic in results]
 
 
 def _claim(union, race, model, k_model, c, task, table, m, max_iterations, loss, progress,
