@@ -1,6 +1,6 @@
 """The diagnosis on cases it has never seen: a seeded draw of synthetic trials.
 
-Run:  python studies/diagnosis_sweep.py [--cases N] [--seed S] [--workers W] [--wide]
+Run:  python studies/diagnosis_sweep.py [--cases N] [--seed S] [--workers W] [--wide] [--more]
 
 Each case draws a ship of ``ships/`` (four full-scale ships and the 7-m KVLCC2 model), a
 manoeuvre (zigzag 10/10 or 20/20, a 20- or 35-deg turn to either side), an approach
@@ -100,21 +100,32 @@ WIDE_COEFFICIENTS = {"kvlcc2.yaml": ("Yv", "Nv"), "esso_190k.yaml": ("Yuv", "Nuv
                      "s175.yaml": ("Nr", "Nv"), "esso_osaka.yaml": ("Yv", "Nv"),
                      "kvlcc2_l7.yaml": ("Yv", "Nv")}
 EFFECTS = ("none", "current", "wind", "shallow_water", "rudder_bias")
+#: ``--more``: the draw's effects and three more of the catalogue
+MORE_EFFECTS = EFFECTS + ("waves", "heading_bias", "tidal_current")
 #: how near the truth an estimate must be (or four of its standard errors): absolute at
 #: full scale, or relative with ``rel``
 TOLERANCE = {"current": {"speed_mps": 0.03, "set_deg": 5.0},
              "wind": {"speed_mps": 1.0, "from_deg": 8.0},
              "shallow_water": {"depth_m": ("rel", 0.05)},
-             "rudder_bias": {"offset_deg": 0.2}}
+             "rudder_bias": {"offset_deg": 0.2},
+             # the drift of regular waves grows as H^2 C(lambda): height and length trade
+             # against each other, their direction does not
+             "waves": {"from_deg": 20.0},
+             "heading_bias": {"offset_deg": 0.2},
+             "tidal_current": {"speed_start_mps": 0.05, "set_start_deg": 10.0,
+                               "speed_end_mps": 0.05, "set_end_deg": 10.0}}
 
 
-def draw(i: int, seed: int = 0, wide: bool = False) -> dict:
+def draw(i: int, seed: int = 0, wide: bool = False, more: bool = False) -> dict:
     """Case ``i`` of the draw: a spec for ``generate_concealed.make_multi``.
 
     ``wide``: beyond the cases the diagnosis was tuned on -- GNSS noise from RTK to
     DGPS (0.05 to 3 m full scale, log-uniform), samples every 0.5, 1 or 2 s full
     scale, and a second hull coefficient (:data:`WIDE_COEFFICIENTS`) changed beside
-    the first, each by up to 25 %."""
+    the first, each by up to 25 %.  ``more``: the effect is drawn from
+    :data:`MORE_EFFECTS` -- also regular waves (1.5 to 4 m high at full scale, 0.6 to
+    1.4 ship lengths long, from any side), a gyro off by 1 to 3 deg, or a current
+    that turns by 30 to 90 deg and changes speed over the trial."""
     from shipman.io.ship import load_ship
     from shipman.manoeuvres import Manoeuvre
     rng = np.random.default_rng([seed, i])
@@ -125,7 +136,8 @@ def draw(i: int, seed: int = 0, wide: bool = False) -> dict:
     kind, rudder = [("zigzag", 10.0), ("zigzag", 20.0), ("turning", 20.0), ("turning", 35.0)][
         int(rng.integers(4))]
     rudder *= rng.choice((-1.0, 1.0))
-    effect_kind = EFFECTS[int(rng.integers(len(EFFECTS)))]
+    kinds = MORE_EFFECTS if more else EFFECTS
+    effect_kind = kinds[int(rng.integers(len(kinds)))]
     depth = None
     effect = {}
     if effect_kind == "current":
@@ -142,6 +154,18 @@ def draw(i: int, seed: int = 0, wide: bool = False) -> dict:
         # effectiveness (on 8 turns the defaults said none, which is all they can say)
         kind, rudder = ("zigzag", float(rng.choice((-1.0, 1.0)) * rng.choice((10.0, 20.0))))
         effect = {"rudder_bias": {"offset_deg": float(rng.choice((-1.0, 1.0)) * rng.uniform(1.5, 2.5))}}
+    elif effect_kind == "waves":
+        effect = {"waves": {"height_m": float(rng.uniform(1.5, 4.0) / lam),
+                            "wavelength_m": float(rng.uniform(0.6, 1.4) * ship.L),
+                            "from_deg": float(rng.uniform(0.0, 360.0))}}
+    elif effect_kind == "heading_bias":
+        effect = {"heading_bias": {"offset_deg": float(rng.choice((-1.0, 1.0)) * rng.uniform(1.0, 3.0))}}
+    elif effect_kind == "tidal_current":
+        start, turn = float(rng.uniform(0.0, 360.0)), float(rng.choice((-1.0, 1.0)) * rng.uniform(30.0, 90.0))
+        effect = {"tidal_current": {"speed_start_mps": float(rng.uniform(0.2, 0.5) / sq),
+                                    "set_start_deg": start,
+                                    "speed_end_mps": float(rng.uniform(0.5, 0.9) / sq),
+                                    "set_end_deg": (start + turn) % 360.0}}
     duration = (1000.0 if kind == "zigzag" else 1200.0) / sq
     speed_kn, heading = float(rng.uniform(v_lo, v_hi) / sq), float(rng.uniform(0.0, 360.0))
     gps = float(math.exp(rng.uniform(math.log(0.05), math.log(3.0))) if wide
@@ -171,8 +195,8 @@ def run_case(args) -> dict:
     """Make case ``i`` of the draw and identify it with the defaults; the row of the table."""
     import generate_concealed as G
     from shipman.identification import identify_to_run
-    i, seed, wide = args
-    spec = draw(i, seed, wide)
+    i, seed, wide, more = args
+    spec = draw(i, seed, wide, more)
     name = f"case{i:03d}"
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp)
@@ -214,11 +238,12 @@ def _value_ok(name, truth, estimate, std, lam) -> bool:
     return True
 
 
-def sweep(cases, seed: int = 0, workers: int = 2, wide: bool = False) -> list[dict]:
-    """The cases of the draw numbered ``cases`` (``wide``: :func:`draw`), each identified
-    in a fresh worker process."""
+def sweep(cases, seed: int = 0, workers: int = 2, wide: bool = False,
+          more: bool = False) -> list[dict]:
+    """The cases of the draw numbered ``cases`` (``wide``, ``more``: :func:`draw`), each
+    identified in a fresh worker process."""
     with ProcessPoolExecutor(workers, max_tasks_per_child=1) as pool:
-        return list(pool.map(run_case, [(i, seed, wide) for i in cases]))
+        return list(pool.map(run_case, [(i, seed, wide, more) for i in cases]))
 
 
 def main(argv=None):
@@ -228,8 +253,10 @@ def main(argv=None):
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--wide", action="store_true",
                     help="RTK to DGPS noise, 0.5-2 s samples, two coefficients changed by up to 25 %%")
+    ap.add_argument("--more", action="store_true",
+                    help="also waves, a gyro offset and a turning tidal current")
     args = ap.parse_args(argv)
-    rows = sweep(range(args.cases), args.seed, args.workers, args.wide)
+    rows = sweep(range(args.cases), args.seed, args.workers, args.wide, args.more)
     print("| case | ship | manoeuvre | kn | heading | GNSS [m] | dt [s] | truth | verdict | "
           "estimate | right | position RMSD coef-only -> final [m] |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
@@ -243,7 +270,7 @@ def main(argv=None):
               f"{r['verdict']} | {est} | "
               f"{'yes' if right else 'NO'} | {r['rmsd'][0]:.3g} -> {r['rmsd'][1]:.3g} |")
     print()
-    for e in EFFECTS:
+    for e in MORE_EFFECTS if args.more else EFFECTS:
         sub = [r for r in rows if r["truth"] == e]
         ok = sum(r["verdict"] == r["truth"] and r["value_ok"] for r in sub)
         print(f"{e}: {ok} of {len(sub)} right")

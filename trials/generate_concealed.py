@@ -242,6 +242,9 @@ def make_trial(case: str, spec: dict, ship, manoeuvre, seed: int):
         frame = frame.drop(columns=[c for c in frame.columns if c.startswith("wind_")])
     if "rudder_bias" in spec["effect"]:
         frame["rudder_deg"] += spec["effect"]["rudder_bias"]["offset_deg"]   # indicator = true + offset
+    if "heading_bias" in spec["effect"]:
+        # a gyro off by a constant: the log reads true + offset
+        frame["heading_deg"] = (frame["heading_deg"] + spec["effect"]["heading_bias"]["offset_deg"]) % 360.0
     if "compass_deviation" in spec["effect"]:
         # the compass reads true + deviation(true heading): noise first, deviation on the truth
         true = np.degrees(np.interp(frame["time_s"], ch["time"], ch["psi"]))

@@ -4,6 +4,7 @@ probes were added for."""
 import importlib
 import sys
 
+import numpy as np
 import pytest
 
 from _paths import ROOT
@@ -39,6 +40,47 @@ def test_the_wide_draw_reaches_beyond_the_tuned_cases(study):
             file_value = study.load_ship_coefficient(s["ship"], name)
             assert value != pytest.approx(file_value, rel=1e-9)
             assert abs(value / file_value - 1.0) <= 0.25
+
+
+def test_the_draw_with_more_effects_adds_waves_a_gyro_offset_and_a_turning_stream(study):
+    """--more: every effect of MORE_EFFECTS is drawn, within the ranges the docstring says."""
+    from shipman.io.ship import load_ship
+    specs = [study.draw(i, 3, more=True) for i in range(80)]
+    assert {next(iter(s["effect"]), "none") for s in specs} == set(study.MORE_EFFECTS)
+    for s in specs:
+        (kind, p), = s["effect"].items() or [("none", {})]
+        L = load_ship(ROOT / "ships" / s["ship"]).L
+        if kind == "waves":
+            assert 1.5 <= p["height_m"] * s["scale"] <= 4.0
+            assert 0.6 <= p["wavelength_m"] / L <= 1.4
+        elif kind == "heading_bias":
+            assert 1.0 <= abs(p["offset_deg"]) <= 3.0
+        elif kind == "tidal_current":
+            turn = abs((p["set_end_deg"] - p["set_start_deg"] + 180.0) % 360.0 - 180.0)
+            assert 30.0 <= turn <= 90.0 and p["speed_end_mps"] > p["speed_start_mps"]
+
+
+def test_a_gyro_offset_is_in_the_logged_heading_only(tmp_path):
+    """trials/generate_concealed.py: a heading_bias effect adds its offset to the logged
+    heading and leaves the track alone."""
+    sys.path.insert(0, str(ROOT / "trials"))
+    import pandas as pd
+    import generate_concealed as G
+    from shipman.manoeuvres import Manoeuvre
+    m = Manoeuvre("turning", rudder_deg=20.0, speed_kn=12.0, heading_deg=359.0,
+                  duration_s=200.0, dt_s=2.0)
+    noise = {"gps": 0.0, "heading": 0.0, "rudder": 0.0, "rpm": 0.0, "speed": 0.0,
+             "yaw_rate": 0.0}
+    logs = {}
+    for label, effect in (("plain", {}), ("biased", {"heading_bias": {"offset_deg": 2.5}})):
+        spec = dict(ship="s175.yaml", coefficients={}, trials={"t": m}, effect=effect,
+                    noise=noise, seed=7, params="auto")
+        (tmp_path / label / "truth").mkdir(parents=True)
+        G.make_multi("c", spec, tmp_path / label)
+        logs[label] = pd.read_csv(tmp_path / label / "c.csv")
+    a, b = logs["plain"], logs["biased"]
+    assert np.allclose((b["heading_deg"] - a["heading_deg"] + 180.0) % 360.0 - 180.0, 2.5)
+    assert np.allclose(b["x_m"], a["x_m"]) and np.allclose(b["y_m"], a["y_m"])
 
 
 @pytest.mark.slow
