@@ -194,6 +194,17 @@ WIND_PROBES = (1.0, 1.5, 2.0, 3.0)
 RUDDER_BIAS_PROBES = (-3.0, -1.5, 1.5, 3.0)
 
 
+#: undeclared regular waves the waves candidate's race may start from: heights H / L and
+#: lengths lambda / L, each from eight directions.  At no waves the drift's Jacobian is
+#: that of waves from north and from east alone (the loads go as H^2 times a coefficient
+#: of the encounter angle and length), so the score says little of a sea from elsewhere:
+#: 2.1 m waves 0.77 L long from 237 deg on an S-175 turn at 6.8 kn, started from it, were
+#: stopped after 3 iterations at 1.3 m from 304 deg, 178 m off the track, and nothing was
+#: named.  1 to 2 % of L is a 1.75 to 3.5 m sea on the S-175, 3.2 to 6.4 m on a VLCC
+WAVE_PROBE_HEIGHTS = (0.01, 0.02)
+WAVE_PROBE_LENGTHS = (0.7, 1.2)
+
+
 #: keys of a waves declaration that the :class:`~shipman.environment.waves.Waves` effect
 #: takes per batch member; the others (period or wave length, spectrum, method) are fixed
 #: when it is built and bound, so members that differ in them need effects of their own
@@ -539,7 +550,11 @@ def catalogue(ship, trials, given=()) -> list[Candidate]:
         out.append(Candidate("waves", ("h2_north_m2", "h2_east_m2", "log_wavelength_over_L"),
                              (h2, h2, 0.2), ((-(0.2 * L) ** 2, (0.2 * L) ** 2),) * 2
                              + ((math.log(0.2), math.log(3.0)),), _unlogged_waves_apply(),
-                             _report_unlogged_waves(L), plausible=_waves_plausible))
+                             _report_unlogged_waves(L), plausible=_waves_plausible,
+                             probes=tuple(((k * L) ** 2 * math.cos(a), (k * L) ** 2 * math.sin(a),
+                                           math.log(q))
+                                          for k in WAVE_PROBE_HEIGHTS for q in WAVE_PROBE_LENGTHS
+                                          for a in np.radians(np.arange(0, 360, 45)))))
     if all((t.meta.get("declared") or {}).get("depth_m") is None for t in trials):
         # the factors (shipman/physics/shallow_water.py) grow like 1/(h/T - 1)^2: near deep
         # water they barely move (Ankudinov's K1 even lowers N_v first), and fitted
