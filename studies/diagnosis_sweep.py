@@ -62,6 +62,31 @@ probes got a start from the other side and speeds of 1 and 2 design speeds:
   model error fitted K_r and t_P in its place, the pair its linearised prediction put
   first, and they came 1650 short in chi-square).
 
+``--more`` (waves, a gyro offset and a turning tidal stream drawn besides; first drawn
+when the waves' probes were built), 40 cases each:
+
+- ``--seed 20``: 37 (36 before the waves had probes: 2.1 m waves from 237 deg on an S-175
+  turn, none) -- waves 1.7 m high and 1.1 L long from 305 deg on an S-175 zigzag named a
+  wind from 291 deg that reaches the noise as well (a zigzag barely turns the ship
+  through the encounter angles); waves on an Esso 190k zigzag found 14 deg off with a
+  wind beside them; a 2.2 deg gyro offset on an S-175 turn, found at 1.5 deg in round 1
+  and dropped beside the coefficients not fitted (on a turn the heading's offset trades
+  with the drift angle), none.
+- ``--wide --seed 20``: 36 (34 before the waves' probes: 4 m waves on an Esso 190k zigzag
+  named none, and the two zigzags above) -- the same gyro offset and one of 1.0 deg on an
+  Esso 190k turn, none; an 18.5 m/s wind from 287 deg on an S-175 zigzag at 0.06 m GNSS
+  noise named waves (new with the probes: the wind's fit crawls and stopped at its
+  iteration limit at 12.8 m/s from 245 deg, 27 % above the waves' chi-square; beside the
+  coefficients it reaches 29 500 against the waves' 17 400); a time lag claimed on an
+  S-175 zigzag with none.
+
+With the waves' probes the draws above were run again: seeds 0 and 3 and ``--wide`` 10,
+11, 13 and 14 the same counts and misses; seed 2 38 (one worse): a 15.4 m/s wind from 061
+deg on an S-175 zigzag 20/20 at 6.7 kn is named waves+wind+current, at the GNSS noise.  The
+waves from 076 deg reach chi-square 7 260 in round 1; the wind's fit stops at 11.2 m/s
+from 107 deg, at 30 100.  The wind's fit, not the ranking, is what is left to mend there
+and in the ``--more --wide`` miss.
+
 Before the probes of the screening (docs/diagnosis.md: a ladder of depths, winds from
 eight directions), seed 0 had 29 of 40 right: wind 4 of 10, shallow water 0 of 4.
 Before the race ran its candidates to convergence (it chose after 8 iterations) and an

@@ -135,12 +135,13 @@ def test_truth_files_are_not_read_by_the_tool():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("case", CASE_NAMES)
+@pytest.mark.parametrize("case", [c for c in CASE_NAMES if c != "wind_unlogged"])
 def test_the_defaults_name_the_concealed_effect(case, tmp_path):
     """What a user runs, ``shipman identify SHIP TRIAL...``: the verdict is the
     truth's, with the coefficients --params auto chose (an effect leading the race
     with an implausible estimate does not stop the right one; model error of the
-    chosen set is not taken for a second effect)."""
+    chosen set is not taken for a second effect).  wind_unlogged is run so, and its
+    verdict checked, by the model-error test below."""
     t = _truth(case)
     files = [CASES / f for f in t.get("trials") or [f"{case}.csv"]]
     summary, _ = identify_to_run(ROOT / "ships" / t["ship"], files, per_trial=False,
@@ -226,6 +227,26 @@ def test_the_waves_candidate_follows_the_declarations():
     c = by["all"][0]
     assert c.check({"scale": 1.0}, ["a"]) is None
     assert c.check({"scale": 0.2}, ["a"]) and c.check({"scale": 3.5}, ["a"])
+
+
+def test_undeclared_waves_are_probed_from_eight_directions_at_two_heights_and_lengths():
+    """The probes of the undeclared-waves candidate, read back as the report reads a fit:
+    waves of 1 and 2 % of L, 0.7 and 1.2 L long, from every 45 deg, each plausible; a
+    declared sea (one scale) has none."""
+    from shipman.analysis.candidates import WAVE_PROBE_HEIGHTS, WAVE_PROBE_LENGTHS
+    ship = load_ship(ROOT / "ships" / "s175.yaml")
+    u = next(c for c in catalogue(ship, _declaring([None])) if c.name == "waves")
+    seen = set()
+    for v in u.probes:
+        p, _ = u.parameters(np.array(v), np.zeros((3, 3)), ["a"])
+        assert u.check(p, ["a"]) is None
+        seen.add((round(p["height_m"] / ship.L, 6), round(p["wavelength_over_L"], 6),
+                  round(p["from_deg"]) % 360))
+    assert seen == {(h, q, a) for h in WAVE_PROBE_HEIGHTS for q in WAVE_PROBE_LENGTHS
+                    for a in range(0, 360, 45)}
+    assert len(u.probes) == len(seen)
+    w = {"height_m": 3.5, "period_s": 10.6, "from_deg": 30.0}
+    assert next(c for c in catalogue(ship, _declaring([w])) if c.name == "waves").probes == ()
 
 
 def test_declared_waves_apply_each_members_own_waves():

@@ -84,6 +84,17 @@ def test_a_gyro_offset_is_in_the_logged_heading_only(tmp_path):
 
 
 @pytest.mark.slow
+def test_waves_from_where_the_score_cannot_see_are_found_from_a_probe(study):
+    """--more seed 20, case 2: an S-175 35-deg turn at 6.8 kn in 2.1 m waves 0.77 L long
+    from 237 deg, Y_v changed.  Started from no waves alone the fit was stopped at 1.3 m
+    from 304 deg and nothing was named (178 m left); from the best probe it reaches the
+    truth at the GNSS noise."""
+    (r,) = study.sweep([2], seed=20, workers=1, more=True)
+    assert r["verdict"] == "waves" and r["value_ok"], r
+    assert r["rmsd"][1] < 1.5 * 2 ** 0.5 * r["gps"]
+
+
+@pytest.mark.slow
 def test_winds_and_shallow_water_the_screening_once_missed_are_named(study):
     """Cases of seed 0 that were named wrongly before the probes: an unlogged wind on an
     S-175 zigzag 10/10 (named none), shallow water on the 7-m KVLCC2's zigzag and on the
