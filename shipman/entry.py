@@ -6,13 +6,15 @@ still loading is told as one line and exit code 130 too, like one during a comma
 import os
 import sys
 
-from .errors import EXIT_INTERRUPTED, INTERRUPTED
+from .errors import EXIT_INTERRUPTED, INTERRUPTED, interruption
 
 
 def main() -> None:
     try:
         from .cli import main as command_line
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, ImportError) as exc:
+        if interruption(exc) is None:       # a broken install, not a Ctrl-C
+            raise
         try:
             sys.stderr.write(INTERRUPTED + "\n")
             sys.stderr.flush()

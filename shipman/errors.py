@@ -15,6 +15,21 @@ EXIT_INTERRUPTED = 130
 INTERRUPTED = "shipman: interrupted; nothing written"
 
 
+def interruption(exc: BaseException | None) -> KeyboardInterrupt | None:
+    """The KeyboardInterrupt behind ``exc``, if it is one or ends one: typer turns one
+    inside a command into ``Exit(130)``, click into ``Abort``, and a compiled extension
+    whose import it lands in re-raises it as ``ImportError: initialization failed``
+    (pybind11 chains the interrupt as the cause: scipy.optimize's HiGHS wrapper, imported
+    by the first root-finding of a simulation)."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return exc
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return None
+
+
 class ShipmanError(Exception):
     """Base of all shipman errors."""
 

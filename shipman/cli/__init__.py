@@ -20,7 +20,8 @@ import traceback
 
 import typer
 
-from ..errors import EXIT_BAD_INPUT, EXIT_INTERRUPTED, INTERRUPTED, InputError, ShipmanError
+from ..errors import (EXIT_BAD_INPUT, EXIT_INTERRUPTED, INTERRUPTED, InputError, ShipmanError,
+                      interruption)
 
 try:                    # typer >= 0.2x carries its own copy of click
     from typer._click import exceptions as _click_exceptions
@@ -145,18 +146,6 @@ from . import report as _report  # noqa: E402,F401
 from . import scale as _scale  # noqa: E402,F401
 
 
-def _interruption(exc: BaseException | None) -> KeyboardInterrupt | None:
-    """The KeyboardInterrupt behind ``exc``, if it is one or ends one (typer turns
-    one inside a command into ``Exit(130)``; click into ``Abort``)."""
-    seen = set()
-    while exc is not None and id(exc) not in seen:
-        if isinstance(exc, KeyboardInterrupt):
-            return exc
-        seen.add(id(exc))
-        exc = exc.__cause__ or exc.__context__
-    return None
-
-
 def _interrupted(exc: KeyboardInterrupt, process: bool = False) -> None:
     """One line on stderr (the traceback first with ``--debug``) and exit 130.
 
@@ -192,7 +181,12 @@ def main(argv=None) -> None:
     except KeyboardInterrupt as exc:                # outside typer's own handling
         _interrupted(exc, process=argv is None)
     except SystemExit as exc:
-        ki = _interruption(exc.__context__)
+        ki = interruption(exc.__context__)
         if ki is None or exc.code in (0, None):     # not an interruption, or one handled
+            raise
+        _interrupted(ki, process=argv is None)
+    except Exception as exc:                        # an import the interrupt broke
+        ki = interruption(exc)
+        if ki is None:
             raise
         _interrupted(ki, process=argv is None)

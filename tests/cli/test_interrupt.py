@@ -77,6 +77,37 @@ def test_interrupt_while_the_run_directory_is_written_leaves_nothing(tmp_path, m
     assert list(tmp_path.iterdir()) == []
 
 
+def _import_broken_by_ctrl_c():
+    """What pybind11 raises when a Ctrl-C lands in a compiled module's initialisation."""
+    try:
+        raise KeyboardInterrupt
+    except KeyboardInterrupt as ki:
+        raise ImportError("initialization failed") from ki
+
+
+def test_ctrl_c_inside_an_extensions_import_is_an_interrupt(tmp_path, monkeypatch, capsys):
+    """A Ctrl-C during the import of a compiled module inside a command (scipy.optimize's
+    HiGHS wrapper, at the first root-finding) reaches the command line as an ImportError
+    caused by it: one line and 130, not its traceback and 1.  An ImportError of its own
+    is left alone."""
+    from shipman.cli import main
+    from shipman.models import base
+    out = tmp_path / "DIR"
+    monkeypatch.setattr(base.Model, "surge_equilibrium",
+                        lambda *a, **k: _import_broken_by_ctrl_c())
+    with pytest.raises(SystemExit) as exc:
+        main(["simulate", str(TANKER), "--duration", "60", "--out", str(out)])
+    assert exc.value.code == 130
+    assert capsys.readouterr().err == LINE + "\n"
+    assert not out.exists()
+
+    def missing(*a, **k):
+        raise ImportError("no module named scipy")
+    monkeypatch.setattr(base.Model, "surge_equilibrium", missing)
+    with pytest.raises(ImportError, match="no module named scipy"):
+        main(["simulate", str(TANKER), "--duration", "60", "--out", str(out)])
+
+
 def test_other_exit_codes_are_unchanged(tmp_path, capsys):
     from shipman.cli import main
     with pytest.raises(SystemExit) as exc:
@@ -103,3 +134,17 @@ def test_ctrl_c_while_the_command_line_is_still_loading(tmp_path):
     assert p.returncode == 130
     assert p.stderr == LINE + "\n"
     assert "Traceback" not in p.stdout + p.stderr
+    # an extension's import that the Ctrl-C broke (ImportError caused by it) is one too;
+    # an ImportError of its own is not
+    broken = code.replace("            raise KeyboardInterrupt\n",
+                          "            try:\n"
+                          "                raise KeyboardInterrupt\n"
+                          "            except KeyboardInterrupt as ki:\n"
+                          "                raise ImportError('initialization failed') from ki\n")
+    p = subprocess.run([sys.executable, "-c", broken], cwd=ROOT, capture_output=True,
+                       text=True, timeout=60)
+    assert (p.returncode, p.stderr) == (130, LINE + "\n")
+    own = code.replace("raise KeyboardInterrupt", "raise ImportError('broken install')")
+    p = subprocess.run([sys.executable, "-c", own], cwd=ROOT, capture_output=True, text=True,
+                       timeout=60)
+    assert p.returncode == 1 and "broken install" in p.stderr
