@@ -182,6 +182,10 @@ def declared_waves(trial):
 SHALLOW_PROBES = (4.0, 3.0, 2.5, 2.1, 1.8, 1.6, 1.45, 1.35, 1.27, 1.2, 1.12)
 
 
+#: the directions [rad] the wind's and the waves' probes come from: every 45 deg
+PROBE_DIRECTIONS = tuple(np.radians(np.arange(0.0, 360.0, 45.0)))
+
+
 #: unlogged wind speeds the wind candidate's race may start from, in design speeds
 #: (each from eight directions; chosen as :data:`SHALLOW_PROBES` are).  With 1.5 and 3
 #: alone a 14.9 m/s wind on a KVLCC2 zigzag at 8.3 kn (design speed 8.0 m/s) was left at
@@ -528,7 +532,7 @@ def catalogue(ship, trials, given=()) -> list[Candidate]:
                              _unlogged_wind_apply, _report_unlogged_wind,
                              plausible=limit("speed_mps", 0.0, 40.0, "true wind speed [m/s]"),
                              probes=tuple((k * U * math.cos(a), k * U * math.sin(a))
-                                          for k in WIND_PROBES for a in np.radians(np.arange(0, 360, 45)))))
+                                          for k in WIND_PROBES for a in PROBE_DIRECTIONS)))
     declared = [declared_waves(t) for t in trials]
     if all(d is not None for d in declared):
         # every sidecar declares the waves: the drift model's loads for them, scaled.  The
@@ -554,7 +558,7 @@ def catalogue(ship, trials, given=()) -> list[Candidate]:
                              probes=tuple(((k * L) ** 2 * math.cos(a), (k * L) ** 2 * math.sin(a),
                                            math.log(q))
                                           for k in WAVE_PROBE_HEIGHTS for q in WAVE_PROBE_LENGTHS
-                                          for a in np.radians(np.arange(0, 360, 45)))))
+                                          for a in PROBE_DIRECTIONS)))
     if all((t.meta.get("declared") or {}).get("depth_m") is None for t in trials):
         # the factors (shipman/physics/shallow_water.py) grow like 1/(h/T - 1)^2: near deep
         # water they barely move (Ankudinov's K1 even lowers N_v first), and fitted

@@ -62,23 +62,28 @@ def test_the_draw_with_more_effects_adds_waves_a_gyro_offset_and_a_turning_strea
 
 def test_a_gyro_offset_is_in_the_logged_heading_only(tmp_path):
     """trials/generate_concealed.py: a heading_bias effect adds its offset to the logged
-    heading and leaves the track alone."""
-    sys.path.insert(0, str(ROOT / "trials"))
+    heading and leaves the track alone.  Made in a fresh interpreter: the generator
+    registers its own ship model (rudder stall), which the suite's other tests must not
+    see."""
+    import subprocess
     import pandas as pd
-    import generate_concealed as G
-    from shipman.manoeuvres import Manoeuvre
-    m = Manoeuvre("turning", rudder_deg=20.0, speed_kn=12.0, heading_deg=359.0,
-                  duration_s=200.0, dt_s=2.0)
-    noise = {"gps": 0.0, "heading": 0.0, "rudder": 0.0, "rpm": 0.0, "speed": 0.0,
-             "yaw_rate": 0.0}
-    logs = {}
-    for label, effect in (("plain", {}), ("biased", {"heading_bias": {"offset_deg": 2.5}})):
-        spec = dict(ship="s175.yaml", coefficients={}, trials={"t": m}, effect=effect,
-                    noise=noise, seed=7, params="auto")
-        (tmp_path / label / "truth").mkdir(parents=True)
-        G.make_multi("c", spec, tmp_path / label)
-        logs[label] = pd.read_csv(tmp_path / label / "c.csv")
-    a, b = logs["plain"], logs["biased"]
+    code = f"""
+import sys
+sys.path.insert(0, {str(ROOT / "trials")!r})
+from pathlib import Path
+import generate_concealed as G
+from shipman.manoeuvres import Manoeuvre
+m = Manoeuvre("turning", rudder_deg=20.0, speed_kn=12.0, heading_deg=359.0, duration_s=200.0,
+              dt_s=2.0)
+noise = dict(gps=0.0, heading=0.0, rudder=0.0, rpm=0.0, speed=0.0, yaw_rate=0.0)
+for label, effect in (("plain", {{}}), ("biased", {{"heading_bias": {{"offset_deg": 2.5}}}})):
+    out = Path({str(tmp_path)!r}) / label
+    (out / "truth").mkdir(parents=True)
+    G.make_multi("c", dict(ship="s175.yaml", coefficients={{}}, trials={{"t": m}}, effect=effect,
+                           noise=noise, seed=7, params="auto"), out)
+"""
+    subprocess.run([sys.executable, "-c", code], cwd=ROOT, check=True, timeout=120)
+    a, b = (pd.read_csv(tmp_path / label / "c.csv") for label in ("plain", "biased"))
     assert np.allclose((b["heading_deg"] - a["heading_deg"] + 180.0) % 360.0 - 180.0, 2.5)
     assert np.allclose(b["x_m"], a["x_m"]) and np.allclose(b["y_m"], a["y_m"])
 
