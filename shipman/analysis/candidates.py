@@ -320,7 +320,9 @@ class Candidate:
     #: neutral point, for an effect whose pull there says little of where it ends (the
     #: shallow-water factors barely move, or move the other way, until h/T is small):
     #: the screening scores it by the chi-square a Gauss-Newton step of the coefficients
-    #: reaches from the best of them too, and the race also starts there
+    #: reaches from the best of them too, and the race also starts there, and from the
+    #: best of those pointing the other way: its first two parameters (or its one) are
+    #: its direction, as a wind's, a current's or the waves' north and east parts
     probes: tuple = ()
 
     def block(self) -> ParameterBlock:

@@ -1116,7 +1116,8 @@ def _screen(union, model, left, with_file_start):
         # the best of the other half too (a wind from astern where the best came from
         # ahead): the coefficients' step can make either look right, and a fit cannot
         # turn the effect through the directions between
-        # (the direction is the first two columns: the waves' third is their length)
+        # (the direction is the first two columns, Candidate.probes: the waves' third is
+        # their length)
         other = [x for reach, x in pr[1:] if reach < model.evaluation.chi2
                  and float(np.dot(x[cols[:2]], xs[0][cols[:2]])) < 0.0]
         probed[name] = (xs + other[:1], model.evaluation.chi2 - pr[0][0])
