@@ -204,6 +204,24 @@ def compare_fits(previous: dict, new: dict, thresholds: dict) -> dict:
     return {"rmsd": rmsd, "coefficients": coefs, "alert": bool(reasons), "reasons": reasons}
 
 
+def _check_same_ship(ship_file, pj: PrevJob, since) -> None:
+    """Refuse a re-fit of ``ship_file`` from an identify run of another ship: the
+    previous run is matched by its being the only one, not by its ship file's path
+    (which may have moved), so its model and principal particulars must be the ship's."""
+    from ..io.ship import load_ship
+    new, old = load_ship(ship_file), load_ship(pj.identified)
+    keys = ("Lpp_m", "B_m", "T_m")
+    differ = new.model != old.model or any(
+        new.particulars.get(k) != old.particulars.get(k)
+        and not math.isclose(float(new.particulars.get(k, math.nan)),
+                             float(old.particulars.get(k, math.nan)), rel_tol=1e-9) for k in keys)
+    if differ:
+        raise InputError(f"--since {since}: its fit is of another ship ({old.name}: model "
+                         f"{old.model}, Lpp {old.L:g} m) than {ship_file} ({new.name}: model "
+                         f"{new.model}, Lpp {new.L:g} m); give that ship's previous run, or "
+                         f"drop --since to fit it afresh")
+
+
 def plan_refit(study: Study, since) -> RefitPlan:
     """The jobs of a re-fit of ``study`` since ``since`` (see the module doc)."""
     if study.command != "identify" or study.group != "joint":
@@ -223,6 +241,7 @@ def plan_refit(study: Study, since) -> RefitPlan:
             pj = by_ship[job.ship][0]
         if pj is None and prev.single and len(study.jobs) == 1:
             pj = prev.jobs[0]
+            _check_same_ship(job.ship, pj, since)
         plan.ships[job.id] = job.ship
         if pj is None:
             plan.jobs.append(job)

@@ -115,6 +115,26 @@ def test_cli_refit_from_a_plain_identify_run(workspace):
     assert "unchanged" in p.stdout
 
 
+def test_refit_from_an_identify_run_of_another_ship_is_refused(workspace):
+    """A plain identify run is matched by being the only one, not by path: the ship file
+    may have moved (a copy is re-fitted), but another ship is not silently fitted from it."""
+    t = workspace / "trials"
+    r = run_cli("identify", TANKER, t / "turn0.csv", "--params", "Yuv,Nuv", "--no-diagnose",
+                "--no-per-trial", "--out", workspace / "r1", "--quiet")
+    assert r.returncode == 0, r.stderr
+    moved = workspace / "ships" / "tanker.yaml"          # the same ship, another path
+    p = run_cli("identify", moved, t / "turn0.csv", "--params", "Yuv,Nuv", "--no-diagnose",
+                "--no-per-trial", "--since", workspace / "r1", "--out", workspace / "r2", "--quiet")
+    assert p.returncode == 0, p.stderr
+    assert "unchanged" in p.stdout
+    other = TANKER.parent / "kvlcc2.yaml"
+    p = run_cli("identify", other, t / "turn0.csv", "--params", "Yuv,Nuv", "--no-diagnose",
+                "--no-per-trial", "--since", workspace / "r1", "--out", workspace / "r3", "--quiet")
+    assert p.returncode == 2, p.stderr
+    assert "another ship" in p.stderr and "kvlcc2.yaml" in p.stderr
+    assert len(p.stderr.strip().splitlines()) == 1 and not (workspace / "r3").exists()
+
+
 def test_bad_since_is_refused(workspace, first):
     _, prev = first
     for since, needle in ((workspace / "nowhere", "not found"),
