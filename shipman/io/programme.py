@@ -97,7 +97,8 @@ def _rows_text(rows):
 
 def read_programme(path, mode: str = "hold") -> ProgrammeTable:
     """Read a rudder/rpm programme: a CSV file with columns ``time_s,rudder_deg[,rpm]``
-    (``#`` starts a comment line), or YAML (``.yaml``/``.yml``): a list of
+    (``#`` starts a comment line; ``;`` or tab may separate instead, and then a decimal
+    comma is read as a point), or YAML (``.yaml``/``.yml``): a list of
     ``{time_s, rudder_deg[, rpm]}`` rows or a mapping of columns
     ``{time_s: [...], rudder_deg: [...], rpm: [...]}``.
 
@@ -161,7 +162,11 @@ def _programme_csv(path):
         raise InputError("file is empty; expected a header time_s,rudder_deg[,rpm] and one "
                          "row per command", source=src)
     opts = dict(OPTION_DEFAULTS, comment="#")
-    table = split_table(decode_text(raw, opts["encoding"], src), opts, path)
+    text = decode_text(raw, opts["encoding"], src)
+    opts["delimiter"] = _sniff_delimiter(text, opts)
+    if opts["delimiter"] != ",":
+        opts["decimal"] = ","           # a comma that does not separate is a decimal mark
+    table = split_table(text, opts, path)
     problems = _column_problems(table.headers)
     if problems:
         raise InputError(problems=problems, source=src)
@@ -177,6 +182,20 @@ def _programme_csv(path):
     if problems:
         raise InputError(problems=problems, source=src)
     return cols, np.asarray(table.rownum)
+
+
+#: the delimiters a programme's CSV may use: a programme has no column map to declare one
+#: in, and a spreadsheet saves with its locale's list separator
+PROGRAMME_DELIMITERS = (",", ";", "\t")
+
+
+def _sniff_delimiter(text: str, opts: dict) -> str:
+    """The first of :data:`PROGRAMME_DELIMITERS` that splits the header (the first line
+    that is neither blank nor a comment) into columns; the default if none does."""
+    for line in text.splitlines():
+        if line.strip() and not line.lstrip().startswith(opts["comment"]):
+            return next((d for d in PROGRAMME_DELIMITERS if d in line), opts["delimiter"])
+    return opts["delimiter"]
 
 
 def _programme_yaml(path):

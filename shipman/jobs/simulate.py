@@ -43,7 +43,8 @@ class SimulateOptions(JobOptions):
                                 group=M)
     program: Path | None = option(None, "--program", "Run a rudder/rpm programme instead of a "
                                   "manoeuvre: CSV with columns time_s,rudder_deg[,rpm] (rpm absent: "
-                                  "approach rpm held), or YAML rows {time_s, rudder_deg, rpm} or "
+                                  "approach rpm held; ';' or tab separated with a decimal comma "
+                                  "too), or YAML rows {time_s, rudder_deg, rpm} or "
                                   "columns.", "path", study=False)
     program_mode: str = option("hold", "--program-mode", "--program: hold (each row's value until "
                                "the next row) or interpolate (linear between rows).", PROGRAMME_MODES,
