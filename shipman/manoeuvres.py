@@ -253,6 +253,9 @@ def run_manoeuvre(ship, m: Manoeuvre, environment=None, params=None,
     elif m.kind == "pullout":
         duration = duration or 40 * tL
         hold = m.hold_s or duration / 2
+        if not hold < duration:
+            raise InputError(f"--hold: the release at {hold:g} s is not before the end of the "
+                             f"run at {duration:g} s; give a shorter --hold or a longer --duration")
         schedule["release_s"] = hold
         program = prog.Schedule([0.0, hold], [a, 0.0], [n0, n0])
     elif m.kind == "spiral":

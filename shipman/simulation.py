@@ -71,6 +71,24 @@ def with_notices(markdown: str, summary: dict) -> str:
                      + [f"- {n[0].upper()}{n[1:]}." for n in notes] + [""])
 
 
+#: the most rows an ``--as-trial`` log may have (a 17-digit CSV of about 200 MB)
+MAX_TRIAL_ROWS = 1_000_000
+
+
+def _check_sample_dt(sample_dt: float, duration_s: float) -> None:
+    """Refuse a ``--sample-dt`` that leaves the exported log fewer than the two samples
+    a trial needs, or more than :data:`MAX_TRIAL_ROWS` rows."""
+    rows = int(duration_s / sample_dt + 1e-9) + 1
+    if rows < 2:
+        raise InputError(f"--sample-dt: {sample_dt:g} s is longer than the {duration_s:g}-s run: "
+                         f"its log would have one row, and a trial needs at least two samples; "
+                         f"give a shorter --sample-dt")
+    if rows > MAX_TRIAL_ROWS:
+        raise InputError(f"--sample-dt: {sample_dt:g} s makes {rows:,} rows over the "
+                         f"{duration_s:g}-s run (at most {MAX_TRIAL_ROWS:,}); give a longer "
+                         f"--sample-dt")
+
+
 def simulate_to_run(ship_path, manoeuvre: Manoeuvre, out=None, argv=None, environment=None,
                     symmetric=False, as_trial=False, noise=None, seed=None, sample_dt=None):
     """Simulate a standard manoeuvre and write a run directory.
@@ -86,6 +104,8 @@ def simulate_to_run(ship_path, manoeuvre: Manoeuvre, out=None, argv=None, enviro
         check_out_dir(out)
     run = run_manoeuvre(ship, manoeuvre, environment=environment, symmetric=symmetric,
                         record_half_steps=as_trial)
+    if as_trial and sample_dt:
+        _check_sample_dt(sample_dt, float(run.result.time[-1] - run.result.time[0]))
     summary = simulation_summary(ship, run, ship_path, environment=environment)
     add_simulate_record(summary, ship, run)
     model = get_model(ship.model)

@@ -71,6 +71,13 @@ NEEDS = {"noise": ("as_trial", "the trial log it writes"),
          "seed": ("noise", "it seeds the noise")}
 
 
+#: an option -> the manoeuvres that use it: given on the command line for another (a
+#: programme included), nothing would.  Not refused in a study file, whose options are
+#: shared by all its manoeuvres
+FOR_MANOEUVRES = {"zigzag_deg": ("zigzag",), "astern_rpm": ("stopping",),
+                  "hold_s": ("pullout", "spiral", "reverse_spiral")}
+
+
 def needless(values) -> list[tuple[str, str, str]]:
     """``[(option, the option it needs, why)]`` for each option of ``values`` (a mapping
     of option names, or the options) given without the one it only applies with
@@ -90,9 +97,19 @@ def needless_problem(option: str, need: str, why: str) -> str:
 
 def refuse_needless(options: SimulateOptions) -> None:
     """Raise one InputError naming every flag :func:`needless` finds (``--noise`` without
-    ``--as-trial``, ...), as a flag that applies to --trial logs only is refused."""
+    ``--as-trial``, ...), and every flag the manoeuvre does not use
+    (:data:`FOR_MANOEUVRES`, ``--duration`` of a spiral), as a flag that applies to
+    --trial logs only is refused."""
     flag = {f.name: spec.primary for f, spec in SimulateOptions.specs()}
     problems = [needless_problem(flag[k], flag[need], why) for k, need, why in needless(options)]
+    kind = "a programme" if options.program is not None else (options.kind or "turning")
+    for k, kinds in FOR_MANOEUVRES.items():
+        if getattr(options, k) is not None and kind not in kinds:
+            problems.append(f"{flag[k]} applies to a {' or '.join(kinds)} only, not to "
+                            f"{kind}; drop {flag[k]}")
+    if kind in ("spiral", "reverse_spiral") and options.duration_s is not None:
+        problems.append(f"--duration: a {kind} lasts its steps times --hold; give --hold "
+                        f"(each step's duration) instead")
     if problems:
         raise InputError(problems=problems)
 

@@ -145,6 +145,15 @@ def test_malformed_yaml(tmp_path, text, needle):
     (["--rpm", "200"], "propulsion.max_rpm"),
     (["--speed-kn", "40"], "--speed-kn"),
     (["--noise", "gps=abc", "--as-trial"], "--noise"),
+    # an option the manoeuvre does not use
+    (["-m", "spiral", "--duration", "10"], "lasts its steps times --hold"),
+    (["-m", "turning", "--zigzag", "10"], "--zigzag applies to a zigzag only"),
+    (["-m", "turning", "--astern-rpm", "-50"], "--astern-rpm applies to a stopping only"),
+    (["-m", "zigzag", "--hold", "100"], "--hold applies to a pullout"),
+    (["-m", "pullout", "--hold", "1e5"], "--hold: the release at 100000 s is not before the end"),
+    # an exported log of one row, or of millions
+    (["--duration", "30", "--as-trial", "--sample-dt", "100"], "a trial needs at least two"),
+    (["--duration", "30", "--as-trial", "--sample-dt", "1e-6"], "give a longer --sample-dt"),
 ])
 def test_bad_options_exit_2(tmp_path, args, needle):
     out = tmp_path / "run"
