@@ -3,6 +3,7 @@ file, no worker left behind, and the resumed study equals an uninterrupted one."
 
 import os
 import random
+import shutil
 import signal
 import subprocess
 import sys
@@ -108,16 +109,27 @@ def test_sigkill_at_random_moments_then_resume(workspace):
     print(f"study {whole:.1f} s, first job after {startup:.1f} s, {n_jobs} jobs")
     rng = random.Random(SEED)
     started: dict = {}
-    kills = 0
-    for _ in range(KILLS):
+    kills, hurry = 0, 1.0
+    for _ in range(2 * KILLS):
+        if kills == KILLS:
+            break
         proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.DEVNULL,
                                 stderr=subprocess.PIPE)
         try:
             # anywhere from the start-up to the end of the jobs still to do
             left = n_jobs - len(started)
-            proc.wait(timeout=rng.uniform(0.3, 0.9) * startup + rng.uniform(0.0, 0.6) * left * per_job)
+            proc.wait(timeout=hurry * (rng.uniform(0.3, 0.9) * startup
+                                       + rng.uniform(0.0, 0.6) * left * per_job))
             assert proc.returncode == 0, proc.stderr.read().decode()
-            break                                  # finished before its kill
+            _check(out, started)
+            if kills >= 3:
+                break                              # finished before its kill
+            # finished before a third kill (the machine got faster than when timed, as
+            # under a load that came and went): start again, killing sooner
+            shutil.rmtree(out)
+            started.clear()
+            kills, hurry = 0, 0.7 * hurry
+            continue
         except subprocess.TimeoutExpired:
             os.kill(proc.pid, signal.SIGKILL)
             proc.wait()
