@@ -10,7 +10,7 @@ import pandas as pd
 
 from . import __version__
 from .analysis.least_squares import fit, fit_each_trial
-from .analysis.problem import FitProblem, Request, aggregate_rmsd
+from .analysis.problem import FitProblem, Request, aggregate_rmsd, refuse_all_diverged
 from .analysis.report_data import add_identify_record
 from .analysis.sensitivity import COLLINEARITY_LIMIT, sensitivity
 from .errors import InputError
@@ -236,27 +236,35 @@ def propeller_hint(ship, trials) -> str:
 def drop_diverging(ship, trials, names, objective="weighted", sigma=None, fit_initial_state=True,
                    environment=None):
     """Leave out trials whose replay diverges at the starting coefficients (reported)."""
-    from .errors import SimulationError
     prob = FitProblem(ship, trials, names, objective=objective, sigma=sigma,
                       fit_initial_state=fit_initial_state, environment=environment)
     # with the Jacobian: members are cheap, and the fit's first iteration needs it
     ev = prob.evaluate([Request(prob.x_init, columns=prob.all_columns())])[0]
-    rows = prob.rmsd_of(ev)
-    keep, dropped = [], []
-    for tr, row in zip(trials, rows):
-        if "diverged_at_s" in row:
-            dropped.append({"trial": tr.name, "file": tr.path,
-                            "reason": f"the replay diverged at t = {row['diverged_at_s']:.1f} s "
-                                      f"with the starting coefficients"})
-        else:
-            keep.append(tr)
-    if not keep:
-        raise SimulationError("every trial's replay diverged at the starting coefficients: "
-                              + "; ".join(f"{d['trial']}: {d['reason']}" for d in dropped)
-                              + propeller_hint(ship, trials))
+    rows = refuse_all_diverged([t.name for t in trials], prob.divergences(ev),
+                               propeller_hint(ship, trials))
+    files = {t.name: t.path for t in trials}
+    dropped = [{"trial": d["trial"], "file": files[d["trial"]], "reason": d["reason"]}
+               for d in rows]
+    keep = [t for t in trials if t.name not in {d["trial"] for d in dropped}]
     if dropped:
         return keep, dropped, None, None
     return keep, dropped, prob, ev
+
+
+def _diverged(res) -> bool:
+    """The fit's end point diverged in some trial (its final RMSD says when)."""
+    return any("diverged_at_s" in row for row in res.rmsd_final)
+
+
+def fit_status(res, dropped) -> str:
+    """summary.json's ``status`` of an identify run (docs/outputs.md): ``diverged`` when
+    the replay diverged at the fitted coefficients in some trial, ``not_converged``
+    for another failed fit, ``trials_dropped``, else ``ok``."""
+    if _diverged(res):
+        return "diverged"
+    if not res.success:
+        return "not_converged"
+    return "trials_dropped" if dropped else "ok"
 
 
 def identify_to_run(ship_path, trial_paths, params="auto", method="batch-lm", objective="weighted",
@@ -323,8 +331,8 @@ def identify_to_run(ship_path, trial_paths, params="auto", method="batch-lm", ob
         res = diag.coefficients_only
     per = []
     # the windows of a segmented log are parts of one trial: a fit to each 30-s window
-    # alone says nothing (and costs a fit per window)
-    if per_trial and len(trials) > 1 and not segment_s:
+    # alone says nothing (and costs a fit per window); nor from a diverged joint fit
+    if per_trial and len(trials) > 1 and not segment_s and not _diverged(res):
         with progress.stage("per-trial fits"):
             for tr, r1 in zip(trials, fit_each_trial(res, max_iterations, progress)):
                 per.append({"trial": tr.name, "coefficients": r1.coefficients,
@@ -341,7 +349,7 @@ def identify_to_run(ship_path, trial_paths, params="auto", method="batch-lm", ob
             "std": {n: float(final_res.std[i]) for i, n in enumerate(final_problem.coefficients)}}
     if env is not None:
         meta["environment_given"] = [e.describe() for e in env]
-    if diag is not None and diag.verdict != "none":
+    if diag is not None and diag.verdict not in (None, "none"):
         meta["environment_found"] = diag.verdict
         meta["environment_parameters"] = {e["name"]: e["parameters"] for e in diag.effects}
     identified = ship.with_coefficients(final_res.coefficients, identification=meta)
@@ -371,8 +379,7 @@ def identify_to_run(ship_path, trial_paths, params="auto", method="batch-lm", ob
             "length_s": float(segment_s), "logs": len(trial_paths), "windows": len(trials),
             "window_of": {t.name: t.meta.get("segment_of", t.name) for t in trials}},
         "dropped_trials": dropped,
-        "status": "ok" if final_res.success and not dropped else (
-            "not_converged" if not final_res.success else "trials_dropped"),
+        "status": fit_status(final_res, dropped),
     })
     add_identify_record(summary, ship, trials)
     stages = [("initial", problem, res.initial_evaluation)]
@@ -385,11 +392,12 @@ def identify_to_run(ship_path, trial_paths, params="auto", method="batch-lm", ob
         with RunDir(out, command="identify", argv=argv, inputs=[ship_path, *trial_paths],
                     options={"params": params, "method": method, "objective": objective,
                              "loss": loss}, started_utc=progress.started_utc) as rd:
-            rd.status = "complete" if final_res.success else "not_converged"
+            rd.status = "complete" if final_res.success else summary["status"]
             summary["run_dir"] = str(rd.final_path)
             timing = progress.summary()
             rd.extra["timing"] = timing           # times live in the manifest
-            rd.write_text("ship.identified.yaml", identified.to_yaml())
+            if summary["status"] != "diverged":       # no ship: its replay diverges
+                rd.write_text("ship.identified.yaml", identified.to_yaml())
             rd.write_csv("coefficients.csv", coefficient_table(ship, final_problem, final_res),
                          digits=12)
             rd.write_csv("fit.csv", frame)

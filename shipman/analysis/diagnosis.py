@@ -68,8 +68,8 @@ from scipy.special import chdtri, fdtri
 from ..progress import as_progress
 from ..state import IPSI, IX, IY
 from .candidates import catalogue
-from .least_squares import (Task, cluster_robust_covariance, finish, robust_cost, solve_lockstep,
-                            uncertainty, with_input_noise_uncertainty)
+from .least_squares import (Task, cluster_robust_covariance, diverged_message, finish, robust_cost,
+                            solve_lockstep, uncertainty, with_input_noise_uncertainty)
 from .outliers import find_outliers
 from .prior import out_of_range
 from .problem import FitProblem, Request, aggregate_rmsd
@@ -290,10 +290,14 @@ class Diagnosis:
     #: the coefficients the data asked for (:func:`_widened`): ``{coefficients,
     #: rmsd_coefficients_only}`` of that first pass, else None
     widened: dict | None = None
+    #: why no diagnosis was made (the coefficients-only fit's replay diverged: no
+    #: trajectory to diagnose), with ``verdict`` None; "" when it was
+    not_made: str = ""
 
     def to_dict(self) -> dict:
         """The ``diagnosis`` block of summary.json."""
-        return {"verdict": self.verdict, "effects": self.effects, "mismatch": self.mismatch,
+        return {"verdict": self.verdict, "not_made": self.not_made or None,
+                "effects": self.effects, "mismatch": self.mismatch,
                 "coefficients_added": self.coefficients_added,
                 "rmsd_before_coefficients_added": self.rmsd_before_coefficients_added,
                 "widened": self.widened,
@@ -464,6 +468,11 @@ def _diagnose_pass(problem: FitProblem, initial=None, loss="linear", max_iterati
     """
     progress = as_progress(progress)
     coef = _coefficients_first(problem, initial, coefficients_only, loss, max_iterations, progress)
+    if problem.divergences(coef.evaluation):      # it may leave the diverged region yet
+        with progress.stage("refinement", "coefficients only"):
+            _finish_task(problem, coef, max_iterations, loss, progress, pruned=True)
+        if problem.divergences(coef.evaluation):
+            return _not_diagnosed(problem, coef, loss)
     weights, outliers = find_outliers(problem, coef.evaluation)
     p0 = problem.with_weights(weights) if weights else problem
     if weights:
@@ -577,6 +586,18 @@ def _diagnose_pass(problem: FitProblem, initial=None, loss="linear", max_iterati
             _finish_task(union, coef_task, max_iterations, loss, progress, pruned=True)
     return _conclude(p0, union, coef_task, model, chosen, steps, rows, outliers, alternatives,
                      loss, progress, final, spare, measured)
+
+
+def _not_diagnosed(problem, coef, loss) -> Diagnosis:
+    """No diagnosis of a coefficients-only fit whose replay diverged: the residuals there
+    are the divergence penalty, and score tests and fits from it would rank effects on
+    nothing (:func:`~shipman.analysis.least_squares.diverged_message`)."""
+    res = _as_result(problem, problem, coef, loss)
+    rmsd = aggregate_rmsd(res.rmsd_final)
+    return Diagnosis(verdict=None, effects=[], mismatch=[], candidates=[],
+                     rmsd_coefficients_only=rmsd, rmsd_final=rmsd, coefficients_only=res,
+                     complete=False, flags=_flags(problem, res),
+                     not_made=f"not made: {diverged_message(problem, coef.evaluation)}")
 
 
 def _simplify(union, race, model, k_model, chosen, steps, cands, rows, m, max_iterations,

@@ -56,7 +56,7 @@ from ..errors import InputError
 from ..progress import as_progress
 from ..replay import initial_state
 from ..vocabulary import LOSSES, METHODS
-from .problem import Evaluation, FitProblem, Request, aggregate_rmsd
+from .problem import Evaluation, FitProblem, Request, aggregate_rmsd, diverged_text
 
 
 #: convergence: predicted chi-square decrease below this times max(1, reduced chi-square)
@@ -372,21 +372,18 @@ def solve_lockstep(problem: FitProblem, tasks: list[Task], loss: str = "linear",
             pred = t.predicted
             scale = max(1.0, _reduced_chi2(t.evaluation, t.columns.size))
             if pred < tol * scale:
-                t.done, t.success = True, True
-                t.message = (f"converged: a further step would lower chi-square by "
-                             f"{pred:.2g} (< {tol:g} x {scale:.3g})")
+                _stop(problem, t, True, f"converged: a further step would lower chi-square by "
+                                        f"{pred:.2g} (< {tol:g} x {scale:.3g})")
                 continue
             h = t.history
             if len(h) > STALL_ITERATIONS and \
                     2.0 * (h[-1 - STALL_ITERATIONS]["cost"] - h[-1]["cost"]) < STALL_CHI2 * scale:
-                t.done, t.success = True, True
-                t.message = (f"converged: chi-square fell by "
-                             f"{2.0 * (h[-1 - STALL_ITERATIONS]['cost'] - h[-1]['cost']):.2g} over "
-                             f"the last {STALL_ITERATIONS} iterations (< {STALL_CHI2:g} x {scale:.3g})")
+                _stop(problem, t, True, f"converged: chi-square fell by "
+                      f"{2.0 * (h[-1 - STALL_ITERATIONS]['cost'] - h[-1]['cost']):.2g} over the "
+                      f"last {STALL_ITERATIONS} iterations (< {STALL_CHI2:g} x {scale:.3g})")
                 continue
             if t.iterations >= t.max_iterations:
-                t.done = True
-                t.message = f"stopped at the iteration limit ({t.max_iterations})"
+                _stop(problem, t, False, f"stopped at the iteration limit ({t.max_iterations})")
                 continue
             trials = []
             # the Gauss-Newton model at three dampings; once a secant estimate of the
@@ -424,9 +421,7 @@ def solve_lockstep(problem: FitProblem, tasks: list[Task], loss: str = "linear",
             else:
                 t.lam = t.lam * 1e3
                 if t.lam > 1e12:
-                    t.done = True
-                    t.success = True
-                    t.message = "no damped step lowers the cost any further"
+                    _stop(problem, t, True, "no damped step lowers the cost any further")
         jacobians = problem.evaluate([Request(b[2], columns=t.columns, trials=t.trials)
                                       for t, b in kept])
         for (t, (c, lam, x)), ev in zip(kept, jacobians):
@@ -437,6 +432,29 @@ def solve_lockstep(problem: FitProblem, tasks: list[Task], loss: str = "linear",
             t.history.append({"iteration": t.iterations, "cost": t.cost})
             progress.iteration(t.iterations, t.max_iterations, t.cost,
                                f"{progress.current or 'fit'}{' ' + t.label if t.label else ''}")
+
+
+def diverged_message(problem, ev) -> str | None:
+    """Why a fit ending at ``ev`` failed although its optimiser stopped, or None.
+
+    A replay that diverged has no trajectory: its residuals are the flat penalty
+    :data:`~shipman.analysis.problem.DIVERGED_RESIDUAL`, whose Jacobian vanishes, so
+    any optimiser "converges" there, and where the recorded track is far off (more than
+    the penalty in noise sigmas) the penalty is even the lower cost.  Such an end point
+    is not a fit, in any trial."""
+    where = problem.divergences(ev)
+    if not where:
+        return None
+    return f"the replay diverged at the fitted coefficients: {diverged_text(where)}"
+
+
+def _stop(problem, task, success, message):
+    """End ``task``: its optimiser's verdict, unless its replay diverged there
+    (:func:`diverged_message`)."""
+    task.done = True
+    why = diverged_message(problem, task.evaluation)
+    task.success = success and why is None
+    task.message = message if why is None else f"{why} (the optimiser: {message})"
 
 
 def _accelerate(problem, plan, loss, f_scale):
@@ -512,6 +530,9 @@ def fit(problem: FitProblem, method: str = "batch-lm", loss: str = "linear", f_s
     else:
         x, ev_final, first, success, msg, nit, history = _fit_scipy(
             p, x0, method, loss, f_scale, max_iterations, tol, progress, seed)
+        why = diverged_message(p, ev_final)
+        if why is not None:
+            success, msg = False, f"{why} (the optimiser: {msg})"
         cost_init = history[0]["cost"] if history else robust_cost(first.r, loss, f_scale)
     if initial is None and start is None:
         initial = first

@@ -132,6 +132,9 @@ class Evaluation:
     trials: list
     states: dict                     # trial index -> (S (T, N), G (T, 2)) of the base member
     inputs: dict = field(default_factory=dict)   # trial index -> (K, m_k) residual changes
+    #: trial index -> the Jacobian columns whose perturbed replay diverged (their
+    #: derivative is the divergence penalty's, not the trajectory's)
+    fd_diverged: dict = field(default_factory=dict)
 
     @property
     def chi2(self) -> float:
@@ -451,7 +454,7 @@ class FitProblem:
         res = self.simulate_rows(rows)
         out = []
         for q, x, cols, trials, parts in plan:
-            rs, Js, states, inputs = [], [], {}, {}
+            rs, Js, states, inputs, fd_bad = [], [], {}, {}, {}
             for k, base, fd, extra in parts:
                 S0, G0 = res[base]
                 r0 = self.residual_row(k, S0, G0)
@@ -466,6 +469,10 @@ class FitProblem:
                         R = self.residuals_batch(k, S, G)
                         for a, (_, c, hc) in enumerate(fd):
                             J[:, pos[c]] = (R[a] - r0) / hc
+                        bad = [c for a, (_, c, _) in enumerate(fd)
+                               if diverged_at(self.data[k].trial, S[a]) is not None]
+                        if bad:
+                            fd_bad[k] = bad
                     Js.append(J)
                 if extra:
                     S = np.stack([res[i][0] for i in extra])
@@ -481,7 +488,8 @@ class FitProblem:
                     Js.append(Jp)
             out.append(Evaluation(x=x, r=np.concatenate(rs),
                                   J=None if cols is None else np.vstack(Js),
-                                  columns=cols, trials=trials, states=states, inputs=inputs))
+                                  columns=cols, trials=trials, states=states, inputs=inputs,
+                                  fd_diverged=fd_bad))
         return out
 
     def all_columns(self) -> np.ndarray:
@@ -544,6 +552,42 @@ class FitProblem:
     def rmsd(self, x) -> list[dict]:
         return self.rmsd_of(self.evaluate([Request(x)])[0])
 
+    def divergences(self, ev: Evaluation) -> dict:
+        """Trial name -> the time [s from the log's start] at which the replay of an
+        evaluation diverged, for the trials whose replay did (empty: none did)."""
+        out = {}
+        for k in ev.trials:
+            t = diverged_at(self.data[k].trial, ev.states[k][0])
+            if t is not None:
+                out[self.data[k].name] = t
+        return out
+
+
+def diverged_at(trial, S) -> float | None:
+    """When a replay's states ``S`` (at the log's samples) stop being finite, in s from
+    the log's start; None if they never do."""
+    bad = ~np.isfinite(S[:, IU])
+    return float(trial.time[np.flatnonzero(bad)[0]] - trial.time[0]) if bad.any() else None
+
+
+def diverged_text(divergences: dict) -> str:
+    """``"<trial> at t = 12.0 s; ..."`` for :meth:`FitProblem.divergences`."""
+    return "; ".join(f"{name} at t = {t:.1f} s" for name, t in divergences.items())
+
+
+def refuse_all_diverged(names, divergences: dict, hint: str = "") -> list[dict]:
+    """The trials whose replay diverged at the starting coefficients, as rows
+    ``{trial, reason}``; a :class:`~shipman.errors.SimulationError` when every one of
+    ``names`` (the trials) did.  ``hint``: text appended to the error (a likely cause)."""
+    from ..errors import SimulationError
+    rows = [{"trial": n, "reason": f"the replay diverged at t = {divergences[n]:.1f} s "
+                                   f"with the starting coefficients"}
+            for n in names if n in divergences]
+    if names and len(rows) == len(names):
+        raise SimulationError("every trial's replay diverged at the starting coefficients: "
+                              + "; ".join(f"{d['trial']}: {d['reason']}" for d in rows) + hint)
+    return rows
+
 
 def trial_rmsd(td: TrialData, S, G, with_outliers: bool = False) -> dict:
     """RMSD of position [m], heading [deg] and speed over ground [m/s] of one member.
@@ -561,9 +605,9 @@ def trial_rmsd(td: TrialData, S, G, with_outliers: bool = False) -> dict:
     row = rms_of([sample_errors(S, G, tr, td.speed, keep)])
     if row["position_m"] is None:
         return {"position_m": None, "heading_deg": None, "speed_mps": None, "diverged_at_s": 0.0}
-    finite = np.isfinite(S[:, IU])
-    if not finite.all():
-        row["diverged_at_s"] = float(tr.time[np.flatnonzero(~finite)[0]] - tr.time[0])
+    t = diverged_at(tr, S)
+    if t is not None:
+        row["diverged_at_s"] = t
     return row
 
 
@@ -598,4 +642,5 @@ def aggregate_rmsd(rows: list[dict]) -> dict:
 
 
 __all__ = ["FitProblem", "TrialData", "ParameterBlock", "Request", "Evaluation", "noise_sigma",
-           "trial_rmsd", "physical_bounds", "aggregate_rmsd", "INITIAL_STATE"]
+           "trial_rmsd", "physical_bounds", "aggregate_rmsd", "INITIAL_STATE", "diverged_at",
+           "diverged_text", "refuse_all_diverged"]

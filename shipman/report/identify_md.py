@@ -113,8 +113,12 @@ def identify_markdown(summary: dict, timing: dict | None = None) -> str:
                               [("initial", fmt_cell(ri.get("position_m")), fmt_cell(ri.get("heading_deg")), fmt_cell(ri.get("speed_mps"), 3)),
                                ("coefficients only", fmt_cell(rc.get("position_m")), fmt_cell(rc.get("heading_deg")), fmt_cell(rc.get("speed_mps"), 3)),
                                ("final", fmt_cell(rf.get("position_m")), fmt_cell(rf.get("heading_deg")), fmt_cell(rf.get("speed_mps"), 3))])
+    if summary.get("status") == "diverged":
+        parts += [f"**{diverged_line(summary)}.**", ""]
     d = summary.get("diagnosis")
-    if d is not None:
+    if d is not None and d.get("verdict") is None:
+        parts += ["## Diagnosis", "", f"**No verdict**: the diagnosis was {d.get('not_made')}.", ""]
+    elif d is not None:
         parts += ["## Diagnosis", "", f"**Verdict: {d['verdict']}.**", ""]
         for e in d["effects"]:
             ps = ", ".join(f"{k} = {_g(v)} ± {_g(e['std'].get(k), 2)}" for k, v in e["parameters"].items())
@@ -187,6 +191,13 @@ def identify_markdown(summary: dict, timing: dict | None = None) -> str:
     return "\n".join(parts)
 
 
+def diverged_line(summary: dict) -> str:
+    """The one line of a fit whose replay diverged at its end point (status ``diverged``,
+    docs/outputs.md): the fit's message, which names the trials."""
+    return (f"fit failed, {summary['fit']['message']}; no ship.identified.yaml written "
+            f"(its coefficients are no ship to use)")
+
+
 def _given_text(summary: dict) -> str:
     """What the model had from the start (``identify --wind``)."""
     return "In the model from the start (not searched for): " + "; ".join(summary["environment_given"])
@@ -216,8 +227,12 @@ def identify_terminal(summary: dict, timing: dict | None = None) -> str:
             lines.append(f"  {n:<{w}} {c['initial']:>11.5g} -> {bound_value(c) + 0.0:>11.5g} ({AT_BOUND})")
             continue
         lines.append(f"  {n:<{w}} {c['initial']:>11.5g} -> {c['identified']:>11.5g} ± {c['std']:.2g}")
+    if summary.get("status") == "diverged":
+        lines.append(f"  {diverged_line(summary)}")
     d = summary.get("diagnosis")
-    if d is not None:
+    if d is not None and d.get("verdict") is None:
+        lines.append(f"  diagnosis: {d.get('not_made')}")
+    elif d is not None:
         lines.append(f"  diagnosis: {d['verdict']}")
         for e in d["effects"]:
             lines.append(f"    {e['evidence']}")

@@ -131,9 +131,12 @@ def _current_figures(sec: Section, run: Run, pre: str, frames: dict, cur: dict) 
 
 
 def diagnosis_block(sec: Section, run: Run, pre: str, diag: dict, frames: dict, spans: dict) -> None:
+    sec.add("### Diagnosis", "")
+    if diag.get("not_made"):        # no verdict on a fit whose replay diverged
+        sec.add(f"**No verdict**: the diagnosis was {diag['not_made']}.", "")
+        return
     verdict = diag.get("verdict") or "none"
     effects = diag.get("effects") or []
-    sec.add("### Diagnosis", "")
     if verdict == "none":
         sec.add("**Verdict: none.** The identified coefficients alone explain the trials; "
                 "no missing physics is claimed.", "")
