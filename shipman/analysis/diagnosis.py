@@ -1357,7 +1357,7 @@ def _robust_wald(union, task, c, contrast=None) -> tuple[float, float]:
     else:
         std, corr, _, _ = uncertainty(ev.J * sc[None, :], ev.r, sc,
                                       [union.names[i] for i in cols], task.x[cols],
-                                      blocks=union.blocks())
+                                      blocks=union.blocks(), data_rows=union.n_data)
         sz = std[pos] / sc[pos]
         C = np.nan_to_num(corr[np.ix_(pos, pos)]) * np.outer(sz, sz)
     theta = (task.x[eff] - union.x_init[eff]) / sc[pos]
@@ -1375,7 +1375,15 @@ def _robust_wald(union, task, c, contrast=None) -> tuple[float, float]:
 
 
 def _wald(theta, C) -> float:
-    """The Wald statistic theta' C^+ theta of parameters ``theta`` with covariance ``C``."""
+    """The Wald statistic theta' C^+ theta of parameters ``theta`` with covariance ``C``;
+    a parameter of infinite variance (the data do not determine it,
+    :func:`~shipman.analysis.least_squares.undetermined`) is no evidence."""
+    theta, C = np.asarray(theta, float), np.asarray(C, float)
+    bad = ~np.isfinite(np.diag(C)) if C.ndim == 2 else np.zeros(0, bool)
+    if bad.any() or not np.all(np.isfinite(C)):
+        C = np.where(np.isfinite(C), C, 0.0)
+        C[bad, :] = C[:, bad] = 0.0
+        theta = np.where(bad, 0.0, theta)
     return float(theta @ np.linalg.pinv(C, rcond=1e-12) @ theta)
 
 

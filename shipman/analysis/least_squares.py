@@ -442,7 +442,7 @@ def diverged_message(problem, ev) -> str | None:
     any optimiser "converges" there, and where the recorded track is far off (more than
     the penalty in noise sigmas) the penalty is even the lower cost.  Such an end point
     is not a fit, in any trial."""
-    where = problem.divergences(ev)
+    where = problem.divergences(ev) if ev.states else {}     # no states: no replay
     if not where:
         return None
     return f"the replay diverged at the fitted coefficients: {diverged_text(where)}"
@@ -670,7 +670,8 @@ def finish(p, x, ev, loss="linear", f_scale=3.0, input_noise=True) -> FitResult:
     J = np.zeros((ev.r.size, p.x_init.size))
     J[:, ev.columns] = ev.J
     std, corr, sv, warnings = uncertainty(J * p.scale[None, :], ev.r, p.scale, p.names, x,
-                                          blocks=p.blocks(), input_residuals=dR)
+                                          blocks=p.blocks(), input_residuals=dR,
+                                          data_rows=p.n_data)
     at_bound = [p.names[i] for i in cols
                 if np.isfinite(p.lower[i]) and x[i] <= p.lower[i] + 1e-12 * p.scale[i]
                 or np.isfinite(p.upper[i]) and x[i] >= p.upper[i] - 1e-12 * p.scale[i]]
@@ -799,7 +800,8 @@ def cluster_robust_covariance(Jz, r, clusters, rcond=1e-10) -> np.ndarray:
     return Ainv @ (scores.T @ scores) @ Ainv * (G / max(G - 1, 1))
 
 
-def uncertainty(Jz, r, scale, names, x, rcond=1e-10, blocks=None, input_residuals=None):
+def uncertainty(Jz, r, scale, names, x, rcond=1e-10, blocks=None, input_residuals=None,
+                data_rows=None):
     """Standard errors and correlations from the Jacobian at the optimum.
 
     ``Jz`` is the Jacobian in normalised variables (columns scaled by
@@ -814,6 +816,15 @@ def uncertainty(Jz, r, scale, names, x, rcond=1e-10, blocks=None, input_residual
     The pseudo-inverse drops singular values below ``rcond`` times the
     largest (astropy-style).
 
+    ``data_rows``: the rows from ``data_rows`` on are the coefficients' Gaussian prior
+    (:mod:`.prior`), each of unit variance by construction: they add their information
+    ``J_p^T J_p`` to ``S`` (Bard 1974, Nonlinear Parameter Estimation, ch. 4), not the
+    square of their one residual, which is near 0 where the data leave a coefficient
+    at its prior and made the sandwich's error near 0 too (a 9-s log: 1.5e-5 for a
+    coefficient whose prior sigma is 0.09).  A parameter in a direction the data
+    rows cannot see (:func:`undetermined`) has an infinite standard error and no
+    correlations, whatever the prior.
+
     ``input_residuals`` (K, m): residual changes from K re-drawn noise
     realisations on the logged inputs; their linearised effect on the
     parameters, ``-J^+ dR``, adds its covariance (errors in variables).  On
@@ -821,12 +832,13 @@ def uncertainty(Jz, r, scale, names, x, rcond=1e-10, blocks=None, input_residual
     of the estimates 2-3x.
     """
     m, n = Jz.shape
+    d = m if data_rows is None else min(int(data_rows), m)
     U, sv, Vt = np.linalg.svd(Jz, full_matrices=False)
     keep = sv > rcond * sv[0] if sv.size else np.zeros(0, bool)
     inv = np.where(keep, 1 / np.where(keep, sv, 1) ** 2, 0.0)
     Ainv = (Vt.T * inv) @ Vt
-    blocks = blocks or [(0, m)]
-    S = np.zeros((n, n))
+    blocks = [(a, b) for a, b in (blocks or [(0, d)]) if b <= d]
+    S = Jz[d:].T @ Jz[d:]
     for a, b in blocks:
         g = Jz[a:b] * r[a:b, None]
         S += g.T @ g
@@ -842,19 +854,51 @@ def uncertainty(Jz, r, scale, names, x, rcond=1e-10, blocks=None, input_residual
         dth = -(Ainv @ (Jz.T @ input_residuals.T))       # (n, K)
         cov_z = cov_z + (dth @ dth.T) / dth.shape[1]
     std_z = np.sqrt(np.clip(np.diag(cov_z), 0, None))
+    blind, null = undetermined(Jz[:d], rcond)
+    std_z[blind] = np.inf
     std = std_z * scale
     with np.errstate(invalid="ignore", divide="ignore"):
         corr = cov_z / np.outer(std_z, std_z)
+    corr[blind, :] = corr[:, blind] = np.nan
+    return std, corr, sv, _uncertainty_warnings(names, x, std, blind, null)
+
+
+#: a parameter whose unit vector has more than this share of its length squared in the
+#: directions the data cannot see is not determined by them
+UNDETERMINED_SHARE = 0.01
+
+
+def undetermined(Jd, rcond=1e-10) -> tuple[np.ndarray, np.ndarray]:
+    """The parameters the data rows ``Jd`` (normalised columns) do not determine, a mask,
+    and the directions they cannot see (rows: unit vectors in parameter space): those
+    of singular values at most ``rcond`` times the largest, or all when every one is 0
+    (a diverged replay).  A coefficient without sensitivity (a shallow-water term in
+    deep water) is one such direction alone; two the data see only as a sum share one."""
+    n = Jd.shape[1]
+    if not Jd.size or not np.any(Jd):
+        return np.ones(n, bool), np.eye(n)
+    _, sv, Vt = np.linalg.svd(Jd, full_matrices=True)
+    sv = np.concatenate([sv, np.zeros(n - sv.size)])
+    null = Vt[sv <= rcond * sv[0]]
+    return np.sum(null ** 2, axis=0) > UNDETERMINED_SHARE, null
+
+
+def _uncertainty_warnings(names, x, std, blind, null) -> list[str]:
+    """The warnings of :func:`uncertainty`: each parameter the data do not determine,
+    each direction they cannot see that mixes several, each poorly determined
+    coefficient."""
     warnings = []
-    for k in np.flatnonzero(~keep):
-        v = Vt[k]
+    for v in null:
         top = np.argsort(-np.abs(v))[:3]
-        warnings.append("the data cannot determine the combination "
-                        + " + ".join(f"{v[i]:+.2f}·{names[i]}" for i in top))
+        if np.sum(np.abs(v) > 0.1) > 1:
+            warnings.append("the data cannot determine the combination "
+                            + " + ".join(f"{v[i]:+.2f}·{names[i]}" for i in top))
     for i, nm in enumerate(names):
-        if "." in nm:      # initial-state and effect parameters: no relative check
-            continue
-        if not np.isfinite(std[i]) or (x[i] != 0 and std[i] > 0.5 * abs(x[i])):
+        if blind[i]:
+            warnings.append(f"{nm}: the trials do not determine it (no sensitivity)"
+                            + ("" if "." in nm else "; fix it or add a trial that excites it"))
+        elif "." not in nm and (not np.isfinite(std[i]) or (x[i] != 0 and std[i] > 0.5 * abs(x[i]))):
+            # initial-state and effect parameters: no relative check
             warnings.append(f"{nm}: poorly determined by these trials "
                             f"(std {std[i]:.3g} vs value {x[i]:.3g})")
-    return std, corr, sv, warnings
+    return warnings

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from .summary_md import AT_BOUND, AT_BOUND_NOTE, at_bound_names, bound_value, fmt_at_bound, fmt_cell, \
+import math
+
+from .summary_md import AT_BOUND, AT_BOUND_NOTE, NOT_DETERMINED, at_bound_names, bound_value, fmt_at_bound, fmt_cell, \
     identify_warnings, \
     fmt_number as _g, md_table
 
@@ -30,6 +32,11 @@ def sensitivity_markdown(summary: dict, table) -> str:
                         [(r.coefficient, _g(r.reference), f"{r.gradient_combined:.3f}",
                           f"{r.output_combined:.3f}", "yes" if r.selected else "") for r in t.itertuples()]), ""]
     return "\n".join(parts)
+
+
+def _determined(c: dict) -> bool:
+    std = c.get("std")
+    return isinstance(std, (int, float)) and math.isfinite(std)
 
 
 def _iterations(f: dict) -> str:
@@ -173,6 +180,9 @@ def identify_markdown(summary: dict, timing: dict | None = None) -> str:
         if n in bound:      # held at its bound: not identified, no standard error
             rows.append((n, _g(c["initial"]), fmt_at_bound(c), "—", "—"))
             continue
+        if not _determined(c):
+            rows.append((n, _g(c["initial"]), _g(c["identified"]), NOT_DETERMINED, "—"))
+            continue
         rows.append((n, _g(c["initial"]), _g(c["identified"]), _g(c["std"], 2),
                      _g(100 * c["std"] / abs(c["identified"]), 2) if c["identified"] else "—"))
     parts += ["## Coefficients (± 1 standard error)", "",
@@ -226,7 +236,8 @@ def identify_terminal(summary: dict, timing: dict | None = None) -> str:
         if n in bound:      # held at its bound: not identified, no standard error
             lines.append(f"  {n:<{w}} {c['initial']:>11.5g} -> {bound_value(c) + 0.0:>11.5g} ({AT_BOUND})")
             continue
-        lines.append(f"  {n:<{w}} {c['initial']:>11.5g} -> {c['identified']:>11.5g} ± {c['std']:.2g}")
+        err = f"± {c['std']:.2g}" if _determined(c) else f"({NOT_DETERMINED})"
+        lines.append(f"  {n:<{w}} {c['initial']:>11.5g} -> {c['identified']:>11.5g} {err}")
     if summary.get("status") == "diverged":
         lines.append(f"  {diverged_line(summary)}")
     d = summary.get("diagnosis")

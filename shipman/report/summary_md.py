@@ -16,6 +16,9 @@ import re
 
 DASH = "—"
 #: what an at-bound coefficient's cell says after its value
+#: a coefficient whose standard error is infinite (null in JSON): the trials do not
+#: determine it (shipman.analysis.least_squares.undetermined)
+NOT_DETERMINED = "not determined"
 AT_BOUND = "at bound"
 #: the note under a coefficient table holding an at-bound coefficient
 AT_BOUND_NOTE = ("*at bound*: the data push the coefficient past zero (its sign would flip); the "

@@ -100,3 +100,39 @@ def test_geodesic_acceleration_follows_a_curved_valley_in_fewer_iterations(monke
         assert t.success and np.allclose(t.x, 1.0, atol=1e-3), (t.x, t.message)
     assert accelerated.iterations < 0.5 * plain.iterations, (accelerated.iterations, plain.iterations)
     assert sims_accelerated < 0.7 * sims_plain, (sims_accelerated, sims_plain)
+
+
+def _with_prior(Jd, rd, prior_sigma):
+    """Data rows and the coefficients' prior rows (unit variance in the scaled variables,
+    residual 0: the data left every coefficient at its prior value)."""
+    Jp = np.diag(1.0 / np.asarray(prior_sigma, float))
+    return np.vstack([Jd, Jp]), np.concatenate([rd, np.zeros(Jp.shape[0])])
+
+
+def test_a_coefficient_without_sensitivity_is_not_determined_whatever_its_prior():
+    """A zero data column (a shallow-water term in a deep-water log): the pseudo-inverse
+    used to give it zero variance, and the prior row's zero residual a zero sandwich."""
+    from shipman.analysis.least_squares import uncertainty
+    rng = np.random.default_rng(1)
+    Jd = np.column_stack([rng.normal(size=300), np.zeros(300)])
+    J, r = _with_prior(Jd, rng.normal(size=300), [1.0, 1.0])
+    std, corr, _, warnings = uncertainty(J, r, np.ones(2), ["Nvr", "Nvrz"], np.array([-0.3, -0.1]),
+                                         data_rows=300)
+    assert np.isfinite(std[0]) and std[0] > 0
+    assert std[1] == np.inf and np.isnan(corr[1]).all()
+    assert ("Nvrz: the trials do not determine it (no sensitivity); fix it or add a trial that "
+            "excites it") in warnings
+    assert not any(w.startswith("Nvr:") for w in warnings)
+
+
+def test_a_coefficient_the_data_barely_see_keeps_its_prior_error():
+    """A 9-s log hardly moves the trajectory with Nvr: its error is the prior's (1 here),
+    not the square of a prior residual near 0 (the sandwich gave 1e-4 of it)."""
+    from shipman.analysis.least_squares import uncertainty
+    rng = np.random.default_rng(2)
+    m = 10
+    Jd = np.column_stack([rng.normal(size=m), 1e-4 * rng.normal(size=m)])
+    J, r = _with_prior(Jd, rng.normal(size=m), [1.0, 1.0])
+    std, _, _, _ = uncertainty(J, r, np.ones(2), ["a", "Nvr"], np.array([1.0, -0.3]),
+                               data_rows=m)
+    assert 0.9 < std[1] < 1.3

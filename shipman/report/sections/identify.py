@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from .. import figures as F
 from ..load import Run, fit_frames, window_logs
-from ..summary_md import AT_BOUND_NOTE, at_bound_names, fmt_at_bound, identify_warnings, md_table
+from ..summary_md import AT_BOUND_NOTE, NOT_DETERMINED, at_bound_names, fmt_at_bound, identify_warnings, md_table
 from .common import Section, f, fit_figures, g, run_header
 from .diagnosis import diagnosis_block, mismatch_spans
 from .sensitivity import sensitivity_block
@@ -49,6 +49,9 @@ def _coefficients(sec: Section, s: dict) -> None:
         ini, idv, sd = c.get("initial"), c.get("identified"), c.get("std")
         if n in bound:
             rows.append((n, g(ini), fmt_at_bound(c), "—", "—"))
+            continue
+        if sd is None:      # the trials do not determine it (infinite standard error)
+            rows.append((n, g(ini), f"{g(idv)} ({NOT_DETERMINED})", "—", "—"))
             continue
         rel = (100 * sd / abs(idv)) if (sd is not None and idv) else None
         shift = ((idv - ini) / sd) if (sd and ini is not None and idv is not None) else None
