@@ -94,6 +94,7 @@ def sensitivity_summary(ship, trials, res, ship_path=None) -> dict:
         "confounded": res.confounded,
         "identifiability": ident,
         "objective_at_reference": res.cost,
+        "warnings": res.warnings,
     })
 
 

@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .problem import FitProblem
+from .problem import FD_STEP, FitProblem, Request, refuse_all_diverged
 
 COLLINEARITY_LIMIT = 15.0
 
@@ -44,6 +44,7 @@ class SensitivityResult:
     identifiability: dict = field(default_factory=dict)
     cost: float = 0.0
     confounded: dict = field(default_factory=dict)   # name -> the one it cannot be told from
+    warnings: list = field(default_factory=list)     # replays that diverged (some trials)
 
     @property
     def auto(self) -> list:
@@ -53,7 +54,22 @@ class SensitivityResult:
 
 
 def _normalised_jacobian(problem: FitProblem, x):
-    r, J = problem.residuals_and_jacobian(x)
+    """Residuals and normalised coefficient Jacobian at ``x``, and warnings: refused
+    (:func:`~shipman.analysis.problem.refuse_all_diverged`, as ``identify`` refuses) when
+    every trial's replay diverges there, whose residuals are the divergence penalty;
+    each trial whose replay, or a perturbed replay, diverged is named."""
+    ev = problem.evaluate([Request(x, columns=problem.all_columns())])[0]
+    where = problem.divergences(ev)
+    rows = refuse_all_diverged([td.name for td in problem.data], where)
+    warnings = [f"{d['trial']}: {d['reason']}: its sensitivities are the divergence "
+                f"penalty's" for d in rows]
+    for k, cols in ev.fd_diverged.items():
+        if problem.data[k].name not in where:
+            warnings.append(f"{problem.data[k].name}: the replay diverged with "
+                            + ", ".join(problem.names[c] for c in cols)
+                            + f" perturbed (by {FD_STEP:g} of its scale): those sensitivities "
+                              "are the divergence penalty's")
+    r, J = ev.r, ev.J
     nc = problem.n_coef
     Jc = J[:, :nc] * problem.theta0[None, :]        # d r / d log(alpha) at the reference
     zero = problem.theta0 == 0
@@ -62,7 +78,7 @@ def _normalised_jacobian(problem: FitProblem, x):
     if N.shape[1]:
         Q, _ = np.linalg.qr(N)
         Jc = Jc - Q @ (Q.T @ Jc)
-    return r, Jc
+    return r, Jc, warnings
 
 
 def identifiability(Jc: np.ndarray, names: list) -> dict:
@@ -119,7 +135,7 @@ def sensitivity(problem: FitProblem, threshold: float = 0.1, measure: str = "gra
     paper's) or ``output``.
     """
     x = problem.x_init
-    r, Jc = _normalised_jacobian(problem, x)
+    r, Jc, warnings = _normalised_jacobian(problem, x)
     names = list(problem.coefficients)
     blocks = []
     a = 0
@@ -151,7 +167,7 @@ def sensitivity(problem: FitProblem, threshold: float = 0.1, measure: str = "gra
     return SensitivityResult(names=names, reference=problem.theta0, gradient=grad, output=outp,
                              selected=selected, suggested=suggested, threshold=threshold,
                              measure=measure, identifiability=ident, cost=0.5 * float(r @ r),
-                             confounded=_confounded(Jc, names, sel_idx))
+                             confounded=_confounded(Jc, names, sel_idx), warnings=warnings)
 
 
 def _confounded(Jc, names, order, limit=0.999) -> dict:

@@ -26,6 +26,8 @@ def sensitivity_markdown(summary: dict, table) -> str:
             parts += ["Predicted correlations beyond ±0.9:", "",
                       md_table(("a", "b", "correlation"),
                                 [(p["a"], p["b"], f"{p['correlation']:+.3f}") for p in sel["strong_correlations"][:15]]), ""]
+    if summary.get("warnings"):
+        parts += ["## Warnings", ""] + [f"- {w}" for w in summary["warnings"]] + [""]
     t = table.sort_values("gradient_combined", ascending=False)
     parts += ["## Coefficients", "",
               md_table(("coefficient", "reference", "gradient", "output", "selected"),
@@ -261,4 +263,5 @@ def identify_terminal(summary: dict, timing: dict | None = None) -> str:
 def sensitivity_terminal(summary: dict) -> str:
     return (f"{summary['ship']['name']}: {len(summary['selected'])} sensitive coefficients "
             f"(η = {summary['threshold']}): {', '.join(summary['selected'])}\n"
-            f"  well-conditioned subset: {', '.join(summary['suggested'])}")
+            f"  well-conditioned subset: {', '.join(summary['suggested'])}"
+            + "".join(f"\n  warning: {w}" for w in summary.get("warnings") or []))
