@@ -136,7 +136,7 @@ def test_params_auto_fits_only_coefficients_the_trials_can_tell_apart(trials):
     res = sensitivity(problem)
     assert res.auto and set(res.auto) <= set(res.selected)
     assert len(res.auto) < len(res.selected)
-    _, Jc = _normalised_jacobian(problem, problem.x_init)
+    _, Jc, _ = _normalised_jacobian(problem, problem.x_init)
     cols = [res.names.index(n) for n in res.auto]
     assert identifiability(Jc[:, cols], res.auto)["collinearity_index"] <= COLLINEARITY_LIMIT
     # the most sensitive coefficient always comes first
