@@ -289,6 +289,11 @@ def _scaled_waves(waves, lam):
     return w
 
 
+#: the longest hull [m] a Froude-scaled model may become: the largest ships built are
+#: about 460 m between perpendiculars (Seawise Giant 458 m overall)
+MAX_SHIP_LPP_M = 500.0
+
+
 def froude_scale(ship, scale: float, rho_ship: float = 1025.0, corrections=DEFAULT_CORRECTIONS,
                  speed_kn: float | None = None, name: str | None = None, source: str | None = None,
                  ks_m: float = HULL_ROUGHNESS_M):
@@ -334,6 +339,11 @@ def froude_scale(ship, scale: float, rho_ship: float = 1025.0, corrections=DEFAU
     if declared is not None and not math.isclose(float(declared), scale, rel_tol=1e-3):
         raise InputError(f"particulars.scale: the file declares 1:{float(declared):g}, not "
                          f"1:{scale:g} as asked", source=ship.source)
+    if ship.L * scale > MAX_SHIP_LPP_M:
+        raise InputError(f"--factor: 1:{scale:g} makes this {ship.L:g}-m hull {ship.L * scale:,.0f} m "
+                         f"long (no ship is longer than {MAX_SHIP_LPP_M:g} m): is it already full "
+                         f"scale? (a model's file can declare its scale, particulars.scale: N)",
+                         source=ship.source)
     lo, hi = WATER_DENSITY
     if not (isinstance(rho_ship, (int, float)) and lo <= rho_ship <= hi):
         raise InputError(f"--rho: water density must be in [{lo:g}, {hi:g}] kg/m^3 "

@@ -7,6 +7,8 @@ x sqrt(lambda) and distances x lambda (the nondimensional coefficients carry ove
 import math
 from pathlib import Path
 
+from dataclasses import replace
+
 import pytest
 import yaml
 
@@ -166,6 +168,12 @@ def test_refuses_non_mmg_and_full_scale_ships():
         froude_scale(load_ship(ROOT / "ships" / "esso_190k.yaml"), LAM)
     with pytest.raises(InputError, match="already full scale"):
         froude_scale(load_ship(ROOT / "ships" / "esso_osaka.yaml"), LAM)
+    # a full-scale file that does not say so: the hull it would make says it
+    full = load_ship(ROOT / "ships" / "esso_osaka.yaml")
+    undeclared = replace(full, particulars={k: v for k, v in full.particulars.items()
+                                            if k != "scale"})
+    with pytest.raises(InputError, match="7,800 m long .* already full scale"):
+        froude_scale(undeclared, 24.0)
 
 
 def test_friction_below_the_model_line_is_refused(model):
