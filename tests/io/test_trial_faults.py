@@ -273,3 +273,45 @@ def test_cli_replay_summary_lists_the_ignored_columns(tmp_path):
     assert summary["trial"]["ignored_columns"] == ["operator"]
     assert summary["trial"]["warnings"] == []
     assert "kept but not used: `operator`" in (tmp_path / "o" / "summary.md").read_text()
+
+
+# ---------------------------------------------------------------------------
+# a corrupt timestamp: one step longer than the rest of the record
+# ---------------------------------------------------------------------------
+
+@pytest.mark.parametrize("last", ["1e7", "90000"])
+def test_a_last_timestamp_beyond_the_rest_of_the_record_is_refused(tmp_path, last):
+    """A replay would integrate over the whole step (a 1e7-s grid ran out of memory)."""
+    lines = _moving(n=200)
+    lines[-1] = last + lines[-1][lines[-1].index(","):]
+    p = write(tmp_path, lines)
+    with pytest.raises(InputError) as err:
+        read_trial(p)
+    text = one_line(err)
+    assert text.startswith(f"{p}: row 201: time_s jumps from 198 s (row 200) to {float(last):g} s")
+    assert "longer than the rest of the record (198 s): a corrupt timestamp" in text
+    assert text.endswith("fix or delete row 201")
+
+
+def test_a_corrupt_first_timestamp_names_the_first_row_and_one_far_beyond_the_median(tmp_path):
+    lines = _moving(n=200)
+    lines[1] = "-5000" + lines[1][1:]
+    with pytest.raises(InputError, match=r"row 3: time_s jumps from -5000 s \(row 2\) .* fix or "
+                                         r"delete row 2$"):
+        read_trial(write(tmp_path, lines))
+    # 2 x 1000 s at 10 Hz and a step of 25 min between: shorter than the rest, but 1.5e4
+    # x the median interval
+    t = np.r_[np.arange(10_000) * 0.1, 2500 + np.arange(10_000) * 0.1]
+    lines = [HEADER] + [f"{ti:.10g},{ti:.10g},0,0,0,80" for ti in t]
+    with pytest.raises(InputError, match=r"row 10002: .* 1.5e\+04 x the median interval 0.1 s: a "
+                                         r"corrupt timestamp, not a dropout; fix the timestamps "
+                                         r"there"):
+        read_trial(write(tmp_path, lines, "long.csv"))
+
+
+def test_a_long_dropout_is_still_a_gap_warning(tmp_path):
+    lines = _moving(n=400)
+    del lines[101:250]                  # 149 s missing of 399 s
+    tr = read_trial(write(tmp_path, lines))
+    assert [g["row"] for g in tr.meta["gaps"]] == [102]
+    assert any(w.startswith("1 time gap(s) longer than 3 x") for w in tr.meta["warnings"])

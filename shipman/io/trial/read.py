@@ -15,7 +15,8 @@ It is a pipeline of small steps, each raising one
 3. find the contract columns among the headers (:func:`_find_columns`);
 4. turn the cells into numbers (:func:`_numbers`: text in a numeric column,
    an empty cell in a required one) and convert units (:func:`_convert`);
-5. check the values (:func:`time_problems`, :func:`_range_problems`, and once the
+5. check the values (:func:`time_problems`, :func:`corrupt_time_steps`,
+   :func:`_range_problems`, and once the
    positions are in metres :func:`rest_problem`: a ship that does not move);
 6. build the SI channels, the warnings (:func:`.checks.plausibility`) and
    ``Trial.meta`` (:func:`_meta`).
@@ -54,7 +55,7 @@ import pandas as pd
 from ...errors import InputError
 from ...validation import did_you_mean
 from ..geodesy import geodetic_to_ned
-from .checks import noise_sigma, plausibility
+from .checks import GAP_FACTOR, noise_sigma, plausibility
 from .columns import resolve_column_map
 from .contract import (CANONICAL, CHANNEL_KEY, FRAMES, NA_TOKENS, OPTIONAL, REQUIRED, UNITS, Trial,
                        contract_to_si, rows_text)
@@ -142,8 +143,9 @@ def read_trial(path, columns: str | Path | Mapping | None = None) -> Trial:
     warnings += cols.warnings
     values, time_origin = _numbers(cols, table, opts["decimal"], src)
     conv = {c: _convert(c, v, cols.used[c]) for c, v in values.items()}
-    problems = time_problems(conv["time_s"], table.rownum) + _range_problems(conv, cols,
-                                                                              table.rownum)
+    problems = (time_problems(conv["time_s"], table.rownum)
+                + corrupt_time_steps(conv["time_s"], table.rownum)
+                + _range_problems(conv, cols, table.rownum))
     if problems:
         raise InputError(problems=problems, source=src)
 
@@ -668,6 +670,41 @@ def time_problems(t: np.ndarray, rownum: np.ndarray) -> list[str]:
             f"{t[dup[0] + 1]:g} s, same as row {rownum[dup[0]]}); remove the duplicate rows")
     if len(t) < 2:
         problems.append(f"only one data row (row {rownum[0]}); a trial needs at least two samples")
+    return problems
+
+
+#: a corrupt timestamp (:func:`corrupt_time_steps`): one interval longer than the rest of the
+#: record together, or more than CORRUPT_STEP_FACTOR x the median interval (a 1-Hz log with
+#: a step of 2.8 h); either way more than :data:`.checks.GAP_FACTOR` x the median, a gap
+#: first.  A genuine dropout (docs/trial-logs.md, "Checks") is shorter than what was logged.
+CORRUPT_STEP_FACTOR = 1e4
+
+
+def corrupt_time_steps(t: np.ndarray, rownum: np.ndarray) -> list[str]:
+    """One problem per forward time step that no dropout explains (:data:`CORRUPT_STEP_FACTOR`):
+    a replay of such a log would integrate over the whole step (a grid of 1e7 s for a
+    timestamp of 1e7 in a 900-s log)."""
+    dt = np.diff(t)
+    fwd = dt[dt > 0]
+    if fwd.size < 2:
+        return []
+    med = float(np.median(fwd))
+    total = float(fwd.sum())
+    bad = np.flatnonzero((dt > GAP_FACTOR * med)
+                         & ((dt > total - dt) | (dt > CORRUPT_STEP_FACTOR * med)))
+    problems = []
+    for i in bad[:3]:
+        a, b = rownum[i], rownum[i + 1]
+        # the odd row out: the one at the end of the log, or before a step back in time
+        todo = (f"fix or delete row {b}" if i == len(dt) - 1 or dt[i + 1] < 0 else
+                f"fix or delete row {a}" if i == 0 else
+                "fix the timestamps there (or give the parts before and after as "
+                "separate logs)")
+        why = (f"longer than the rest of the record ({total - dt[i]:.4g} s)"
+               if dt[i] > total - dt[i] else f"{dt[i] / med:.3g} x the median interval {med:g} s")
+        problems.append(f"row {b}: time_s jumps from {t[i]:g} s (row {a}) to {t[i + 1]:g} s, a "
+                        f"step of {dt[i]:.4g} s, {why}: a corrupt timestamp, not a dropout; "
+                        f"{todo}")
     return problems
 
 
