@@ -197,18 +197,61 @@ def _moving(n=200, dt=1.0, time_scale=1.0, speed=5.0):
     return lines
 
 
-def test_time_in_milliseconds_is_warned_about_naming_the_column_and_the_unit(tmp_path):
-    tr = read_trial(write(tmp_path, _moving(time_scale=1000.0)))
-    hits = [w for w in tr.meta["warnings"] if w.startswith("time_s (column 'time_s', unit s)")]
-    assert len(hits) == 1 and "1000 s" in hits[0] and "milliseconds" in hits[0]
-    assert "set unit: ms" in hits[0]
-    # the speed check, which also fires, no longer blames the positions alone
-    assert any("u_mps" in w and "time in ms?" in w for w in tr.meta["warnings"])
+def test_time_in_milliseconds_is_refused_naming_the_column_and_the_unit(tmp_path):
+    """The track crawls at 5 mm/s while u_mps logs 5 m/s: a fit of it "succeeded"."""
+    p = write(tmp_path, _moving(time_scale=1000.0))
+    with pytest.raises(InputError) as err:
+        read_trial(p)
+    assert one_line(err) == (
+        f"{p}: time_s (column 'time_s', unit s): the median interval between samples is "
+        f"1e+03 s and the track runs at 0.005 m/s while u_mps logs 5 m/s, which is no ship's "
+        f"log (sampled every 0.01 to 10 s, at most ~30 m/s): it looks like milliseconds (1-s "
+        f"intervals, 5 m/s); set unit: ms in the column map (time_s: {{column: 'time_s', "
+        f"unit: ms}}) or convert the column to seconds")
 
 
 def test_a_10_hz_log_in_milliseconds_is_caught_at_the_limit(tmp_path):
-    tr = read_trial(write(tmp_path, _moving(n=2000, dt=0.1, time_scale=1000.0)))
-    assert any("milliseconds" in w for w in tr.meta["warnings"])
+    with pytest.raises(InputError, match="it looks like milliseconds"):
+        read_trial(write(tmp_path, _moving(n=2000, dt=0.1, time_scale=1000.0)))
+    # without a logged speed: 5 mm/s is no ship's manoeuvre either
+    lines = [ln.rsplit(",", 1)[0] for ln in _moving(time_scale=1000.0)]
+    with pytest.raises(InputError, match=r"0.005 m/s, which is no ship's log .* milliseconds"):
+        read_trial(write(tmp_path, lines, "nou.csv"))
+
+
+@pytest.mark.parametrize("scale, unit, name", [(1 / 3600, "h", "hours"), (1 / 86400, "d", "days"),
+                                               (1 / 60, "min", "minutes")])
+def test_time_in_hours_days_or_minutes_is_refused_with_the_unit_to_declare(tmp_path, scale, unit,
+                                                                           name):
+    """Read as seconds the ship ran at 1000s of m/s: the replay diverged at t = 0."""
+    lines = _moving(time_scale=scale)
+    if unit == "d":                      # a spreadsheet's day serial numbers
+        lines = [lines[0]] + [f"{45291.5 + float(ln.split(',', 1)[0]):.12f},"
+                              + ln.split(",", 1)[1] for ln in lines[1:]]
+    p = write(tmp_path, lines)
+    with pytest.raises(InputError) as err:
+        read_trial(p)
+    text = one_line(err)
+    assert text.startswith(f"{p}: time_s (column 'time_s', unit s): the median interval")
+    assert f"it looks like {name} (1-s intervals, 5 m/s)" in text
+    assert f"set unit: {unit} in the column map" in text
+    assert ("day serial numbers" in text) == (unit == "d")
+    (tmp_path / "run.columns.yaml").write_text(f"time_s: {{column: time_s, unit: {unit}}}\n")
+    tr = read_trial(p)
+    assert tr.meta["dt_median_s"] == pytest.approx(1.0, rel=1e-6) and tr.meta["warnings"] == []
+
+
+def test_a_fast_track_without_a_logged_speed_names_both_units_that_fit(tmp_path):
+    lines = [ln.rsplit(",", 1)[0] for ln in _moving(time_scale=1 / 3600)]
+    with pytest.raises(InputError, match=r"it looks like hours \(1-s intervals, 5 m/s\) or days "
+                                         r"\(24-s intervals, 0.208 m/s\); set unit: h"):
+        read_trial(write(tmp_path, lines))
+
+
+def test_a_track_faster_than_any_ship_with_no_unit_that_fits_says_to_check_both(tmp_path):
+    with pytest.raises(InputError, match=r"1e-09 s .* check the unit of the time column \(a "
+                                         r"column map takes unit: s, ms, min, h, d\) and of x_m"):
+        read_trial(write(tmp_path, _moving(time_scale=1e-9)))
 
 
 def test_time_mapped_in_ms_and_logs_sampled_up_to_10_s_are_not_warned_about(tmp_path):
@@ -221,12 +264,20 @@ def test_time_mapped_in_ms_and_logs_sampled_up_to_10_s_are_not_warned_about(tmp_
 
 
 def test_a_mapped_unit_that_still_gives_100_s_intervals_is_questioned(tmp_path):
+    # a plausible track: 2 min between samples at 5 m/s, only warned about
     (tmp_path / "m.columns.yaml").write_text("time_s: {column: time_s, unit: min}\n")
-    tr = read_trial(write(tmp_path, _moving(dt=2.0), "m.csv"))      # 2 "min" = 120 s
+    tr = read_trial(write(tmp_path, _moving(dt=120.0, time_scale=1 / 60), "m.csv"))
     hit = [w for w in tr.meta["warnings"] if "interval between samples" in w]
     assert hit == ["time_s (column 'time_s', unit min): the median interval between samples is "
                    "120 s, not the 0.01 to 10 s of a manoeuvring log: check the unit in the "
                    "column map"]
+    # the track 60 x slower than the logged speed: the unit is wrong, and said so
+    (tmp_path / "w.columns.yaml").write_text("time_s: {column: time_s, unit: min}\n")
+    with pytest.raises(InputError, match=r"unit min\): the median interval between samples is "
+                                         r"120 s .* it looks like seconds \(2-s intervals, 5 "
+                                         r"m/s\); set unit: s in the column map \(time_s: "
+                                         r"\{column: 'time_s', unit: s\}\)$"):
+        read_trial(write(tmp_path, _moving(dt=2.0), "w.csv"))
 
 
 @pytest.mark.parametrize("log", sorted(p.relative_to(ROOT).as_posix()
@@ -315,3 +366,13 @@ def test_a_long_dropout_is_still_a_gap_warning(tmp_path):
     tr = read_trial(write(tmp_path, lines))
     assert [g["row"] for g in tr.meta["gaps"]] == [102]
     assert any(w.startswith("1 time gap(s) longer than 3 x") for w in tr.meta["warnings"])
+
+
+@pytest.mark.parametrize("pos_scale, guess", [(0.25, "positions in km? time in ms?"),
+                                              (4.0, "positions in cm or ft? time in min or h?")])
+def test_the_speed_check_points_the_way_the_track_is_off(tmp_path, pos_scale, guess):
+    lines = [HEADER + ",u_mps"] + [f"{k},{5 * k * pos_scale:g},0,0,{5 * (k % 40 < 20)},80,5"
+                                   for k in range(200)]
+    tr = read_trial(write(tmp_path, lines))
+    (hit,) = [w for w in tr.meta["warnings"] if w.startswith("u_mps")]
+    assert hit.endswith(f"({guess}); set the unit in the column map")

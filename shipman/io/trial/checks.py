@@ -17,7 +17,13 @@ one line each, naming the column and what to change in the column map:
 * consistency between channels over ~5-s windows: the yaw rate against the
   heading rate (sign, unit), the track direction against the heading (frame or
   heading offset), ``sog``/``u`` against the track speed (knots?; beyond a factor
-  ``SPEED_RATIO_LIMIT`` (3) either way: positions in km or ft, or time in ms?).
+  ``SPEED_RATIO_LIMIT`` (3) either way: a track too slow, positions in km or time in ms?;
+  too fast, positions in cm or ft or time in min or h?).
+
+Time far from seconds (sub-millisecond intervals, a track faster than any ship, or 100-s
+intervals with the track crawling along) is an error of the reader
+(:func:`.read.time_unit_problem`); the interval warning is what is left: a coarse log
+whose track speed is plausible.
 
 The interval limit: manoeuvring logs are sampled every 0.01 to 10 s (the bundled logs
 every 0.1 to 5 s, the FRT-DS-ESSO model tests at 10 Hz; docs/trial-logs.md,
@@ -246,8 +252,11 @@ def consistency_warnings(t, x, y, psi, channels, used) -> list[str]:
                     out.append(f"{canon} (column {col!r}) is {ratio:.2f} x the track speed: it "
                                f"looks like m/s, not knots; set unit: m/s")
                 elif not 1.0 / SPEED_RATIO_LIMIT < ratio < SPEED_RATIO_LIMIT:
+                    # a track too slow for the logged speed: positions too small (km) or
+                    # times too large (ms); too fast: the reverse (cm, ft; min, h)
+                    guess = ("positions in km? time in ms?" if ratio > 1 else
+                             "positions in cm or ft? time in min or h?")
                     out.append(f"{canon} (column {col!r}) is {ratio:.3g} x the track speed: "
                                f"the positions, the time or this speed are in another unit "
-                               f"(positions in km or ft? time in ms?); set the unit in the "
-                               f"column map")
+                               f"({guess}); set the unit in the column map")
     return out

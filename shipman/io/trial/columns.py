@@ -40,8 +40,9 @@ The canonical entries may also be grouped under a ``columns:`` key.  Each entry:
     the source header (required; matched exactly after stripping blanks, then
     case-insensitively).
 ``unit``
-    source unit (default: the contract unit).  time: ``s, ms, min, h,
-    datetime`` (ISO timestamps, time then counts from the first sample); length:
+    source unit (default: the contract unit).  time: ``s, ms, min, h, d,
+    datetime`` (ISO timestamps, time then counts from the first sample; ``d``: days,
+    e.g. spreadsheet day serial numbers); length:
     ``m, km, cm, ft``; angles: ``deg, rad``; speeds: ``m/s, kn, km/h, cm/s``;
     propeller: ``rps, rpm`` (for either ``rps`` or ``rpm``); yaw rate: ``deg/s,
     rad/s, deg/min``.  Synonyms such as ``degrees``, ``knots``, ``rev/s`` are

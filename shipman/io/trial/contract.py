@@ -78,7 +78,8 @@ FRAMES = {"wind_from_deg": ("from", "to"), "wind_rel_deg": ("from", "to")}
 
 #: kind -> {unit: factor to the contract unit of that kind}
 UNITS: dict[str, dict[str, float]] = {
-    "time": {"s": 1.0, "ms": 1e-3, "min": 60.0, "h": 3600.0, "datetime": float("nan")},
+    "time": {"s": 1.0, "ms": 1e-3, "min": 60.0, "h": 3600.0, "d": 86400.0,
+             "datetime": float("nan")},
     "length": {"m": 1.0, "km": 1000.0, "cm": 0.01, "ft": 0.3048},
     "geo": {"deg": 1.0, "rad": 180.0 / math.pi},
     "angle": {"deg": 1.0, "rad": 180.0 / math.pi},
@@ -88,7 +89,8 @@ UNITS: dict[str, dict[str, float]] = {
 }
 UNIT_SYNONYMS = {
     "sec": "s", "second": "s", "seconds": "s", "millisecond": "ms", "milliseconds": "ms",
-    "minute": "min", "minutes": "min", "hour": "h", "hours": "h", "iso": "datetime",
+    "minute": "min", "minutes": "min", "hour": "h", "hours": "h", "day": "d", "days": "d",
+    "iso": "datetime",
     "timestamp": "datetime", "meter": "m", "meters": "m", "metre": "m", "metres": "m",
     "feet": "ft", "foot": "ft", "degree": "deg", "degrees": "deg", "°": "deg",
     "radian": "rad", "radians": "rad", "mps": "m/s", "m s-1": "m/s", "m/sec": "m/s",

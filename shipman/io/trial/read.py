@@ -55,7 +55,7 @@ import pandas as pd
 from ...errors import InputError
 from ...validation import did_you_mean
 from ..geodesy import geodetic_to_ned
-from .checks import GAP_FACTOR, noise_sigma, plausibility
+from .checks import COARSE_DT_S, GAP_FACTOR, SPEED_RATIO_LIMIT, noise_sigma, plausibility
 from .columns import resolve_column_map
 from .contract import (CANONICAL, CHANNEL_KEY, FRAMES, NA_TOKENS, OPTIONAL, REQUIRED, UNITS, Trial,
                        contract_to_si, rows_text)
@@ -156,7 +156,8 @@ def read_trial(path, columns: str | Path | Mapping | None = None) -> Trial:
     delta = np.radians(conv["rudder_deg"])
     n = conv["rps"] if cols.n_key == "rps" else conv["rpm"] / 60.0
     channels, missing_values = _optional_channels(conv)
-    still = rest_problem(t, x, y, channels)
+    still = (rest_problem(t, x, y, channels)
+             or time_unit_problem(t, x, y, channels, cols.used["time_s"]))
     if still:
         raise InputError(still, source=src)
     found = plausibility(t, x, y, psi, conv, values, cols.used, channels, table.rownum)
@@ -784,6 +785,89 @@ def rest_problem(t: np.ndarray, x: np.ndarray, y: np.ndarray, channels: dict) ->
             f"position over {float(t[-1] - t[0]):g} s ({logged}{noise_text}), a ship at rest; "
             f"give the log of a manoeuvre (a turn, a zigzag, a stopping test ...), in which "
             f"the ship moves")
+
+
+#: time in the wrong unit (:func:`time_unit_problem`), by what a ship's log can be: sampled
+#: every FINE_DT_S (1 ms) or more (manoeuvring logs every 0.01 to 10 s, docs/trial-logs.md,
+#: "Checks"), its track no faster than TRACK_SPEED_MAX_MPS (100 m/s, 190 kn; the fastest
+#: ships make 40 to 50 kn), and with intervals of COARSE_DT_S (100 s) or more not crawling
+#: along at LOGGED_SPEED_RATIO (30) x less than its logged speed (or, none logged, below
+#: REST_SPEED_MPS).  A unit is suggested when it makes the log plausible: intervals of 0.01
+#: to 100 s, a speed of REST_SPEED_MPS to SHIP_SPEED_MAX_MPS (30 m/s), within a factor
+#: SPEED_RATIO_LIMIT (3) of the logged speed.
+FINE_DT_S = 1e-3
+TRACK_SPEED_MAX_MPS = 100.0
+SHIP_SPEED_MAX_MPS = 30.0
+LOGGED_SPEED_RATIO = 30.0
+_TIME_UNIT_NAMES = {"ms": "milliseconds", "s": "seconds", "min": "minutes", "h": "hours",
+                    "d": "days"}
+
+
+def track_speed(t: np.ndarray, x: np.ndarray, y: np.ndarray) -> float:
+    """The median over-ground speed [m/s] along the track: chords over windows of ~5 s (at
+    most a tenth of the log), which position noise barely lengthens."""
+    dtm = float(np.median(np.diff(t)))
+    h = int(max(1, min(5.0 / dtm, (len(t) - 1) // 10)))
+    chord = np.hypot(x[h:] - x[:-h], y[h:] - y[:-h])
+    return float(np.median(chord / (t[h:] - t[:-h])))
+
+
+def logged_speed(channels: dict) -> tuple[str, float] | None:
+    """The first logged speed of ``sog_mps``, ``u_mps`` (with ``v_mps``), ``stw_mps`` and its
+    median [m/s], or None."""
+    for key, canon in (("sog", "sog_mps"), ("u", "u_mps"), ("stw", "stw_mps")):
+        if key in channels:
+            v = (np.hypot(channels["u"], channels.get("v", 0.0)) if key == "u"
+                 else np.abs(channels[key]))
+            v = v[np.isfinite(v)]
+            if v.size:
+                return canon, float(np.median(v))
+    return None
+
+
+def time_unit_problem(t: np.ndarray, x: np.ndarray, y: np.ndarray, channels: dict,
+                      entry: dict) -> str | None:
+    """The error for a time column in another unit than declared (``entry``, its column-map
+    entry), by the limits above, or None.  Hours, days (a spreadsheet's day serial numbers)
+    or milliseconds read as seconds make a log no ship writes: the model then diverges at
+    once, or a fit of nothing "succeeds"."""
+    unit = entry["unit"]
+    if unit == "datetime" or len(t) < 3:
+        return None
+    med = float(np.median(np.diff(t)))
+    speed = track_speed(t, x, y)
+    logged = logged_speed(channels)
+    if logged is not None and logged[1] < REST_SPEED_MPS:
+        logged = None
+    slow = (speed * LOGGED_SPEED_RATIO <= logged[1] if logged else speed < REST_SPEED_MPS)
+    if not (med < FINE_DT_S or speed > TRACK_SPEED_MAX_MPS or (med >= COARSE_DT_S and slow)):
+        return None
+    fits = []
+    for u, factor in UNITS["time"].items():
+        k = factor / UNITS["time"][unit]         # true seconds per second as read
+        if u in (unit, "datetime") or not (0.01 <= med * k < COARSE_DT_S
+                                           and REST_SPEED_MPS <= speed / k <= SHIP_SPEED_MAX_MPS):
+            continue
+        off = abs(np.log(speed / k / logged[1])) if logged else 0.0
+        if off <= np.log(SPEED_RATIO_LIMIT):
+            fits.append((off, u, med * k, speed / k))
+    fits.sort(key=lambda f: f[0])
+    vs = f" while {logged[0]} logs {logged[1]:.3g} m/s" if logged else ""
+    head = (f"time_s (column {entry['column']!r}, unit {unit}): the median interval between "
+            f"samples is {med:.3g} s and the track runs at {speed:.3g} m/s{vs}, which is no "
+            f"ship's log (sampled every 0.01 to 10 s, at most ~{SHIP_SPEED_MAX_MPS:g} m/s)")
+    if not fits:
+        return (f"{head}; check the unit of the time column (a column map takes unit: "
+                f"{', '.join(u for u in UNITS['time'] if u != 'datetime')}) and of x_m, y_m")
+    raw0 = float(t[0]) / UNITS["time"][unit]
+    looks = " or ".join(f"{_TIME_UNIT_NAMES[u]} ({dt:.3g}-s intervals, {v:.3g} m/s)"
+                        for _, u, dt, v in fits)
+    excel = (" (a spreadsheet's day serial numbers?)"
+             if any(f[1] == "d" for f in fits) and 2e4 <= raw0 <= 1e5 else "")
+    best = fits[0][1]
+    return (f"{head}: it looks like {looks}{excel}; set unit: {best} in the column map "
+            f"(time_s: {{column: {entry['column']!r}, unit: {best}}})"
+            + (" or convert the column to seconds" if best != "s" else ""))
 
 
 # ---------------------------------------------------------------------------
