@@ -482,7 +482,7 @@ def test_a_ship_at_rest_is_refused_naming_the_file(tmp_path, case):
 
 
 @pytest.mark.parametrize("case", ["3 m model at 0.35 m/s", "slow model with GPS noise",
-                                  "starts from rest", "frozen fix, logged speed"])
+                                  "starts from rest", "fix frozen for a while, logged speed"])
 def test_a_ship_that_moves_however_slowly_loads(tmp_path, case):
     """Model-scale logs and logs that start from rest are manoeuvres."""
     if case == "3 m model at 0.35 m/s":      # 20 s at 10 Hz, optical tracking
@@ -493,10 +493,55 @@ def test_a_ship_that_moves_however_slowly_loads(tmp_path, case):
         df = pd.concat([at_rest(n=300, gps=1.0).assign(x_m=0.0, y_m=0.0),
                         track(n=60, speed=0.5).assign(time_s=lambda d: d.time_s + 300)],
                        ignore_index=True)
-    else:                                       # the position froze; the log moves
-        df = at_rest(n=100).assign(u_mps=5.0)
+    else:                                       # the position froze, then came back
+        df = pd.concat([at_rest(n=50).assign(u_mps=5.0),
+                        track(n=50, speed=5.0).assign(time_s=lambda d: d.time_s + 50,
+                                                      u_mps=5.0)], ignore_index=True)
     tr = read_trial(write_trial(df, tmp_path / "slow.csv"))
     assert len(tr) == len(df)
+
+
+@pytest.mark.parametrize("case", ["logged speed", "heading turning", "lat/lon"])
+def test_a_position_frozen_over_the_whole_log_is_refused(tmp_path, case):
+    """The ship is under way but every fix is the same: identify exited 0 with nonsense."""
+    df = at_rest(n=100)
+    if case == "logged speed":
+        df = df.assign(u_mps=5.0)
+    elif case == "heading turning":
+        df = df.assign(heading_deg=np.linspace(10.0, 60.0, 100))
+    else:
+        df = df.drop(columns=["x_m", "y_m"]).assign(lat_deg=57.7, lon_deg=11.9, sog_mps=4.0)
+    path = write_trial(df, tmp_path / "frozen.csv")
+    with pytest.raises(InputError) as err:
+        read_trial(path)
+    pair = "lat_deg, lon_deg (columns 'lat_deg', 'lon_deg')" if case == "lat/lon" else \
+        "x_m, y_m (columns 'x_m', 'y_m')"
+    why = {"logged speed": "u_mps logs 5 m/s", "heading turning": "the heading turns through 50 deg",
+           "lat/lon": "sog_mps logs 4 m/s"}[case]
+    assert one_line(err) == (f"{path}: {pair} hold the same position in every row while {why}: a "
+                             f"frozen GNSS fix, from which nothing can be fitted; give the log "
+                             f"with live positions (or map the position columns that change)")
+
+
+def test_lat_lon_0_0_is_the_no_fix_placeholder(tmp_path):
+    df = track(n=100, speed=5.0)
+    lat, lon, _ = geodesy.ned_to_geodetic(df.x_m, df.y_m, 0.0, 57.7, 11.9)
+    df = df.drop(columns=["x_m", "y_m"]).assign(lat_deg=lat, lon_deg=lon)
+    df.loc[40:44, ["lat_deg", "lon_deg"]] = 0.0
+    path = write_trial(df, tmp_path / "nofix.csv")
+    with pytest.raises(InputError) as err:
+        read_trial(path)
+    assert one_line(err) == (f"{path}: rows 42, 43, 44, 45, 46: lat_deg, lon_deg (columns "
+                             f"'lat_deg', 'lon_deg') are 0, 0, the 'no fix' placeholder of a "
+                             f"GNSS receiver, not a position; delete the row(s)")
+    df = df.assign(lat_deg=0.0, lon_deg=0.0, u_mps=5.0)
+    with pytest.raises(InputError, match=r"are 0, 0 in every row: the 'no fix' placeholder"):
+        read_trial(write_trial(df, tmp_path / "nofix.csv"))
+    # a track that does pass 0, 0 (off West Africa) is a track
+    lat, lon, _ = geodesy.ned_to_geodetic(track(n=100).x_m - 250.0, 0.0, 0.0, 0.0, 0.0)
+    lat[50], lon[50] = 0.0, 0.0
+    df = track(n=100).drop(columns=["x_m", "y_m"]).assign(lat_deg=lat, lon_deg=lon)
+    assert len(read_trial(write_trial(df, tmp_path / "guinea.csv"))) == 100
 
 
 def test_every_bundled_log_is_far_from_at_rest():

@@ -115,8 +115,10 @@ def read_trial(path, columns: str | Path | Mapping | None = None) -> Trial:
         every problem found and what to do: missing file, a YAML file, empty file, header only,
         binary data, wrong delimiter, missing required columns, text in a numeric
         column, empty cell in a required column, time not strictly increasing,
-        latitude/longitude out of range, a rudder angle beyond ±90 deg, a ship that does
-        not move (:func:`rest_problem`), bad column map.
+        latitude/longitude out of range or at the 'no fix' 0, 0, a rudder angle beyond ±90
+        deg, a frozen position (:func:`frozen_position_problem`), a ship that does not move
+        (:func:`rest_problem`), time in another unit (:func:`time_unit_problem`), bad
+        column map.
 
     Notes
     -----
@@ -156,7 +158,8 @@ def read_trial(path, columns: str | Path | Mapping | None = None) -> Trial:
     delta = np.radians(conv["rudder_deg"])
     n = conv["rps"] if cols.n_key == "rps" else conv["rpm"] / 60.0
     channels, missing_values = _optional_channels(conv)
-    still = (rest_problem(t, x, y, channels)
+    still = (frozen_position_problem(x, y, psi, channels, cols.used, cols.position)
+             or rest_problem(t, x, y, channels)
              or time_unit_problem(t, x, y, channels, cols.used["time_s"]))
     if still:
         raise InputError(still, source=src)
@@ -725,6 +728,7 @@ def _range_problems(conv: dict, cols: _Columns, rownum: np.ndarray) -> list[str]
             problems.append(f"{rows_text(rownum[bad])}: longitude {lon[bad][0]:g} deg "
                             f"(column {used['lon_deg']['column']!r}) is outside ±180; check the "
                             f"unit and the row(s)")
+        problems += _no_fix_rows(lat, lon, used, rownum)
     rud = conv["rudder_deg"]
     bad = np.abs(rud) > 90
     if bad.any():
@@ -733,6 +737,44 @@ def _range_problems(conv: dict, cols: _Columns, rownum: np.ndarray) -> list[str]
                         f"reaches; check its unit (rad? tenths of a degree?), sign and offset in "
                         f"the column map")
     return problems
+
+
+def _no_fix_rows(lat: np.ndarray, lon: np.ndarray, used: dict, rownum: np.ndarray) -> list[str]:
+    """Rows at exactly 0, 0: what a GNSS receiver writes without a fix, not a position (unless
+    the whole track lies within 0.01 deg of it); a jump of thousands of km otherwise."""
+    zero = (lat == 0) & (lon == 0)
+    if not zero.any():
+        return []
+    cols = f"columns {used['lat_deg']['column']!r}, {used['lon_deg']['column']!r}"
+    if zero.all():
+        return [f"lat_deg, lon_deg ({cols}) are 0, 0 in every row: the 'no fix' placeholder of "
+                f"a GNSS receiver, not a position; give the log with its fixes (or x_m, y_m)"]
+    if np.all(np.abs(lat[~zero]) < 0.01) and np.all(np.abs(lon[~zero]) < 0.01):
+        return []
+    return [f"{rows_text(rownum[zero])}: lat_deg, lon_deg ({cols}) are 0, 0, the 'no fix' "
+            f"placeholder of a GNSS receiver, not a position; delete the row(s)"]
+
+
+def frozen_position_problem(x: np.ndarray, y: np.ndarray, psi: np.ndarray, channels: dict,
+                            used: dict, pos: str) -> str | None:
+    """The error for a position that is the same in every row while the log shows the ship
+    under way (a logged speed of :data:`REST_SPEED_MPS` or more, or the heading turning
+    through 10 deg or more), or None.  A ship at rest is :func:`rest_problem`'s."""
+    if np.ptp(x) > 0 or np.ptp(y) > 0:
+        return None
+    logged = logged_speed(channels)
+    turn = float(np.degrees(np.ptp(psi)))
+    if logged is not None and logged[1] >= REST_SPEED_MPS:
+        why = f"{logged[0]} logs {logged[1]:.3g} m/s"
+    elif turn >= 10.0:
+        why = f"the heading turns through {turn:.3g} deg"
+    else:
+        return None
+    a, b = ("x_m", "y_m") if pos == "xy" else ("lat_deg", "lon_deg")
+    return (f"{a}, {b} (columns {used[a]['column']!r}, {used[b]['column']!r}) hold the same "
+            f"position in every row while {why}: a frozen GNSS fix, from which nothing can be "
+            f"fitted; give the log with live positions (or map the position columns that "
+            f"change)")
 
 
 #: a log at rest (:func:`rest_problem`): over-ground speeds below REST_SPEED_MPS and every
