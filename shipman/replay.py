@@ -222,6 +222,22 @@ def declared_depth(trial: Trial):
     return None if d is None else float(d)
 
 
+def trial_depth(ship, trial: Trial, depth_m=None):
+    """The water depth [m] of a replay or fit of ``trial``, None for deep water: ``depth_m``
+    (``--depth``), else the sidecar's ``trial.depth_m``.  Each, and the shallowest value of
+    a logged ``depth_m`` column (which the reader checked against the declared one), must
+    exceed the draught (:func:`check_depth`)."""
+    logged = trial.channels.get("depth")
+    if logged is not None and np.isfinite(logged).any():
+        i = int(np.nanargmin(logged))
+        check_depth(ship, float(logged[i]),
+                    f"{trial.path}: depth_m column (shallowest at t = {trial.time[i]:g} s)")
+    depth = depth_m if depth_m is not None else declared_depth(trial)
+    if depth is not None:
+        check_depth(ship, depth, "--depth" if depth_m is not None else f"{trial.path}: trial.depth_m")
+    return depth
+
+
 def replay(ship, trial: Trial, params=None, x0=None, environment=None, dt=None,
            initial: str = "auto", model=None, depth_m=None, inputs=None) -> ReplayResult:
     """Drive ``ship``'s model with the log's rudder and propeller.
@@ -237,9 +253,8 @@ def replay(ship, trial: Trial, params=None, x0=None, environment=None, dt=None,
     """
     model = model or get_model(ship.model)
     P = dict(model.parameters(ship)) if params is None else dict(params)
-    depth = depth_m if depth_m is not None else declared_depth(trial)
+    depth = trial_depth(ship, trial, depth_m)
     if depth is not None:
-        check_depth(ship, depth, "--depth" if depth_m is not None else f"{trial.path}: trial.depth_m")
         P["depth"] = depth
     info = {}
     if x0 is None:

@@ -119,3 +119,23 @@ def test_windows_back_to_back_or_overlapping_name_their_start_and_log():
     assert over[1].time[0] < over[0].time[-1]                # they overlap
     with pytest.raises(Exception, match="must be > 0"):
         tr.windows(0.0)
+
+
+def test_a_logged_depth_at_or_below_the_draught_is_refused_like_a_declared_one(tanker, tmp_path):
+    """The depth_m column was read and converted, then a depth of 5 m under an 18.46-m
+    draught replayed with exit 0; the fits (``trial_depth``) use the same rule."""
+    from shipman.errors import InputError
+    from shipman.replay import trial_depth
+    m = Manoeuvre("zigzag", rudder_deg=20, zigzag_deg=20, rpm=80, duration_s=100)
+    _, path = _export(tanker, tmp_path, m)
+    frame = read_trial(path).to_frame()
+    write_trial(frame.assign(depth_m=np.r_[5.0, np.full(len(frame) - 1, 40.0)]), path)
+    tr = read_trial(path)
+    for call in (lambda: replay(tanker, tr), lambda: trial_depth(tanker, tr)):
+        with pytest.raises(InputError) as err:
+            call()
+        assert str(err.value) == (f"{path}: depth_m column (shallowest at t = 0 s): water depth "
+                                  f"5 m must exceed the draught particulars.T_m = 18.46 m")
+    write_trial(frame.assign(depth_m=40.0), path)
+    assert trial_depth(tanker, read_trial(path)) is None          # logged only: deep
+    assert trial_depth(tanker, read_trial(path), depth_m=30.0) == 30.0

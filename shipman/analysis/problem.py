@@ -36,7 +36,7 @@ from ..initial_state import SIGMA_FLOOR
 from ..io.trial.checks import noise_sigma
 from ..io.ship import COEFFICIENT_RANGES
 from ..models import get_model
-from ..replay import (check_depth, declared_depth, initial_state, measured_speed,
+from ..replay import (initial_state, measured_speed, trial_depth,
                       replay_dt, replay_members, rms_of, sample_errors)
 from ..state import IPSI, IR, IU, IV, IX, IY
 from ..vocabulary import OBJECTIVES
@@ -325,9 +325,7 @@ class FitProblem:
             sig["speed"] = cfg.get("speed") or max(noise_sigma(speed), SIGMA_FLOOR["speed"])
         if self.objective != "weighted":
             has_speed = False
-        depth = declared_depth(trial)
-        if depth is not None:
-            check_depth(self.ship, depth, f"{trial.path}: trial.depth_m")
+        depth = trial_depth(self.ship, trial)
         return TrialData(trial=trial, x0=x0, sigma=sig, idx=idx, has_speed=has_speed,
                          depth=depth, name=trial.name, speed=speed, ship=self.ship,
                          dt=replay_dt(self.ship, trial, float(x0[IU])), objective=self.objective)

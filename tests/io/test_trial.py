@@ -544,6 +544,31 @@ def test_lat_lon_0_0_is_the_no_fix_placeholder(tmp_path):
     assert len(read_trial(write_trial(df, tmp_path / "guinea.csv"))) == 100
 
 
+def test_a_depth_column_not_above_zero_is_refused(tmp_path):
+    df = track(n=50).assign(depth_m=25.0)
+    df.loc[10:12, "depth_m"] = -30.0
+    path = write_trial(df, tmp_path / "d.csv")
+    with pytest.raises(InputError) as err:
+        read_trial(path)
+    assert one_line(err) == (f"{path}: rows 12, 13, 14: water depth -30 m (column 'depth_m', "
+                             f"depth_m) is not above 0; a depth is measured down from the surface "
+                             f"to the seabed: check its sign and unit in the column map, or fix "
+                             f"or delete the row(s)")
+
+
+def test_a_declared_depth_that_contradicts_the_depth_column_is_refused(tmp_path):
+    """A sidecar's 60 m beside a logged 25 m was used silently (60 m won)."""
+    path = write_trial(track(n=50).assign(depth_m=np.linspace(24.0, 26.0, 50)), tmp_path / "d.csv")
+    (tmp_path / "d.yaml").write_text("trial:\n  depth_m: 60\n")
+    with pytest.raises(InputError) as err:
+        read_trial(path)
+    assert one_line(err) == (f"{path}: trial.depth_m: 60 m (declared in {tmp_path / 'd.yaml'}) "
+                             f"contradicts the logged depth_m column 'depth_m' (24 to 26 m); "
+                             f"declare the depth the log measured, or leave trial.depth_m out")
+    (tmp_path / "d.yaml").write_text("trial:\n  depth_m: 27\n")        # within 10 %
+    assert read_trial(path).meta["declared"]["depth_m"] == 27.0
+
+
 def test_every_bundled_log_is_far_from_at_rest():
     """The slowest bundled log (the 3 m model of wind_logged.csv, 0.375 m/s) reaches
     10 m from its median position, 20 x the rest limit."""

@@ -158,6 +158,9 @@ def read_trial(path, columns: str | Path | Mapping | None = None) -> Trial:
     delta = np.radians(conv["rudder_deg"])
     n = conv["rps"] if cols.n_key == "rps" else conv["rpm"] / 60.0
     channels, missing_values = _optional_channels(conv)
+    clash = declared_depth_problem(cmap, channels.get("depth"), cols.used)
+    if clash:
+        raise InputError(clash, source=src)
     still = (frozen_position_problem(x, y, psi, channels, cols.used, cols.position)
              or rest_problem(t, x, y, channels)
              or time_unit_problem(t, x, y, channels, cols.used["time_s"]))
@@ -729,6 +732,14 @@ def _range_problems(conv: dict, cols: _Columns, rownum: np.ndarray) -> list[str]
                             f"(column {used['lon_deg']['column']!r}) is outside ±180; check the "
                             f"unit and the row(s)")
         problems += _no_fix_rows(lat, lon, used, rownum)
+    if "depth_m" in conv:
+        d = conv["depth_m"]
+        bad = d <= 0
+        if bad.any():
+            problems.append(f"{rows_text(rownum[bad])}: water depth {d[bad][0]:g} m (column "
+                            f"{used['depth_m']['column']!r}, depth_m) is not above 0; a depth "
+                            f"is measured down from the surface to the seabed: check its sign "
+                            f"and unit in the column map, or fix or delete the row(s)")
     rud = conv["rudder_deg"]
     bad = np.abs(rud) > 90
     if bad.any():
@@ -753,6 +764,28 @@ def _no_fix_rows(lat: np.ndarray, lon: np.ndarray, used: dict, rownum: np.ndarra
         return []
     return [f"{rows_text(rownum[zero])}: lat_deg, lon_deg ({cols}) are 0, 0, the 'no fix' "
             f"placeholder of a GNSS receiver, not a position; delete the row(s)"]
+
+
+#: a declared ``trial.depth_m`` outside the logged depths by more than this fraction
+#: contradicts them (:func:`declared_depth_problem`): an echo sounder reads within a few %
+DEPTH_TOLERANCE = 0.1
+
+
+def declared_depth_problem(cmap: dict, logged, used: dict) -> str | None:
+    """The error for a sidecar's ``trial.depth_m`` that contradicts a logged ``depth_m``
+    column (outside its range by more than :data:`DEPTH_TOLERANCE`), or None: the replay
+    would run in the declared depth while the log says another."""
+    declared = (cmap.get("trial") or {}).get("depth_m")
+    if declared is None or logged is None or not np.isfinite(logged).any():
+        return None
+    lo, hi = float(np.nanmin(logged)), float(np.nanmax(logged))
+    if (1 - DEPTH_TOLERANCE) * lo <= declared <= (1 + DEPTH_TOLERANCE) * hi:
+        return None
+    where = ", ".join(cmap.get("declared_sources") or []) or "the column map"
+    span = f"{lo:g} m" if lo == hi else f"{lo:g} to {hi:g} m"
+    return (f"trial.depth_m: {declared:g} m (declared in {where}) contradicts the logged "
+            f"depth_m column {used['depth_m']['column']!r} ({span}); declare the depth the "
+            f"log measured, or leave trial.depth_m out")
 
 
 def frozen_position_problem(x: np.ndarray, y: np.ndarray, psi: np.ndarray, channels: dict,
