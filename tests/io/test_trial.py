@@ -684,3 +684,12 @@ def test_trailing_delimiter_rps_and_rpm_and_utf16(tmp_path):
     with pytest.raises(InputError, match="UTF-16"):
         read_trial(wide)
     assert len(read_trial(wide, columns={"encoding": "utf-16"})) == 4
+
+
+def test_an_unquoted_date_in_the_trial_block_is_kept_as_iso_text(tmp_path):
+    """YAML reads 2024-05-01 as a date: the sidecar was refused with 'expected text, got date'."""
+    path = write(tmp_path, SIMPLE, "d.csv")
+    (tmp_path / "d.yaml").write_text("trial:\n  date: 2024-05-01\n  notes: 2024-05-01 10:30:00\n")
+    declared = read_trial(path).meta["declared"]
+    assert declared == {"date": "2024-05-01", "notes": "2024-05-01T10:30:00"}
+    json.dumps(declared)

@@ -65,6 +65,7 @@ exactly as declared; nothing undeclared is ever filled in.
 from __future__ import annotations
 
 import codecs
+import datetime
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -162,7 +163,9 @@ def _validate_trial_block(block, problems: list[str]) -> dict:
         if key not in _TRIAL_KEYS:
             problems.append(unknown_key(path, key, _TRIAL_KEYS))
         elif key in ("ship", "date", "location", "notes"):
-            if not isinstance(value, (str, int, float)) or isinstance(value, bool):
+            if isinstance(value, (datetime.date, datetime.datetime)):
+                out[key] = value.isoformat()      # YAML reads an unquoted 2024-05-01 as a date
+            elif not isinstance(value, (str, int, float)) or isinstance(value, bool):
                 problems.append(f"{path}: expected text, got {type(value).__name__}")
             else:
                 out[key] = str(value)
