@@ -376,3 +376,25 @@ def test_the_speed_check_points_the_way_the_track_is_off(tmp_path, pos_scale, gu
     tr = read_trial(write(tmp_path, lines))
     (hit,) = [w for w in tr.meta["warnings"] if w.startswith("u_mps")]
     assert hit.endswith(f"({guess}); set the unit in the column map")
+
+
+# ---------------------------------------------------------------------------
+# encodings that are not a file's character encoding
+# ---------------------------------------------------------------------------
+
+@pytest.mark.parametrize("codec", ["rot13", "base64", "hex", "zlib"])
+def test_a_codec_that_is_not_a_text_encoding_is_refused_naming_the_key(tmp_path, codec):
+    """raw.decode('rot13') raised LookupError: 'rot13' is not a text encoding."""
+    (tmp_path / "run.columns.yaml").write_text(f"encoding: {codec}\n")
+    with pytest.raises(InputError) as err:
+        read_trial(write(tmp_path, [HEADER] + ROWS))
+    assert one_line(err) == (f"{tmp_path / 'run.columns.yaml'}: encoding: {codec!r} is a data "
+                             f"transform, not a text encoding; give the character encoding of "
+                             f"the log (e.g. utf-8, latin-1, cp1252)")
+
+
+def test_a_text_codec_that_fails_on_the_log_is_one_clean_line(tmp_path):
+    (tmp_path / "run.columns.yaml").write_text("encoding: punycode\n")
+    with pytest.raises(InputError) as err:
+        read_trial(write(tmp_path, [HEADER] + ["0,0,0,10.5,0,80"] + ROWS[1:]))
+    assert one_line(err).startswith(f"{tmp_path / 'run.csv'}: cannot decode the log as punycode (")

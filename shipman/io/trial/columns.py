@@ -10,7 +10,7 @@ the sidecar's ``trial:`` block still applies (per key, the explicit map's
 
     delimiter: ","            # one character, or "tab" / "whitespace"; default ","
     decimal: "."              # "." or "," (not together with delimiter ",")
-    encoding: utf-8           # any Python codec name; default utf-8 (BOM accepted)
+    encoding: utf-8           # any Python text encoding; default utf-8 (BOM accepted)
     skip_rows: 0              # preamble lines before the header line
     comment: "#"              # lines starting with this are ignored
     skip_empty_rows: true     # all-empty rows are dropped and counted (false: error)
@@ -336,10 +336,18 @@ def _validate_options(data: Mapping, problems: list[str]) -> dict:
     if "encoding" in data:
         enc = data["encoding"]
         try:
-            codecs.lookup(str(enc))
-            options["encoding"] = str(enc)
+            info = codecs.lookup(str(enc))
         except (LookupError, ValueError):        # ValueError: a name with a NUL in it
             problems.append(f"encoding: unknown codec {enc!r} (e.g. utf-8, latin-1, cp1252)")
+        else:
+            # rot13, base64, hex, zlib ... transform bytes or text: not a file's character
+            # encoding (Python's codecs module marks them so)
+            if getattr(info, "_is_text_encoding", True):
+                options["encoding"] = str(enc)
+            else:
+                problems.append(f"encoding: {enc!r} is a data transform, not a text "
+                                f"encoding; give the character encoding of the log (e.g. "
+                                f"utf-8, latin-1, cp1252)")
     if "skip_rows" in data:
         s = data["skip_rows"]
         if not isinstance(s, int) or isinstance(s, bool) or s < 0:

@@ -236,6 +236,10 @@ def decode_text(raw: bytes, encoding: str, src: str) -> str:
         raise InputError(f"line {line}: byte 0x{raw[err.start]:02x} is not valid {encoding}; if "
                          f"this is a text file from another program, set encoding (e.g. "
                          f"encoding: latin-1 or cp1252) in the column map", source=src)
+    except UnicodeError as err:       # a codec that fails on its own terms (punycode)
+        raise InputError(f"cannot decode the log as {encoding} ({err}); set encoding to the "
+                         f"log's character encoding (e.g. utf-8, latin-1, cp1252) in the "
+                         f"column map", source=src)
 
 
 def split_table(text: str, opts: dict, path: Path) -> _Table:
