@@ -398,3 +398,37 @@ def test_a_text_codec_that_fails_on_the_log_is_one_clean_line(tmp_path):
     with pytest.raises(InputError) as err:
         read_trial(write(tmp_path, [HEADER] + ["0,0,0,10.5,0,80"] + ROWS[1:]))
     assert one_line(err).startswith(f"{tmp_path / 'run.csv'}: cannot decode the log as punycode (")
+
+
+# ---------------------------------------------------------------------------
+# an optional column empty in every row; a finite value no log can hold
+# ---------------------------------------------------------------------------
+
+@pytest.mark.parametrize("col", ["u_mps", "sog_mps"])
+def test_an_all_nan_optional_column_is_absent_with_one_warning(tmp_path, col):
+    """numpy's 'All-NaN slice encountered' leaked from the unit checks."""
+    import warnings
+    lines = [HEADER + f",{col}"] + [r + ",NaN" for r in ROWS]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        tr = read_trial(write(tmp_path, lines))
+    assert tr.channels == {} and tr.meta["missing_values"] == {}
+    assert tr.meta["warnings"] == [f"{col} (column {col!r}) is empty in every row: treated as "
+                                   f"not logged"]
+
+
+@pytest.mark.parametrize("cell, unit", [("1e308", "m"), ("1e307", "km")])
+def test_a_position_of_1e308_is_refused_like_an_infinite_one(tmp_path, cell, unit):
+    """It overflowed the checks and the replay (RMSD null, exit 0)."""
+    import warnings
+    (tmp_path / "run.columns.yaml").write_text(f"x_m: {{column: x_m, unit: {unit}}}\n")
+    rows = list(ROWS)
+    rows[2] = "2," + cell + ",1,10,1,80"
+    p = write(tmp_path, [HEADER] + rows)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InputError) as err:
+            read_trial(p)
+    value = "1e+308" if unit == "m" else "inf"
+    assert one_line(err) == (f"{p}: row 4, column 'x_m' (x_m): {value} m is beyond ±1e+08 m, no "
+                             f"value a log can hold; fix or delete the row(s)")

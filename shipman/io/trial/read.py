@@ -144,7 +144,9 @@ def read_trial(path, columns: str | Path | Mapping | None = None) -> Trial:
     cols = _find_columns(cmap, table.headers, path)
     warnings += cols.warnings
     values, time_origin = _numbers(cols, table, opts["decimal"], src)
-    conv = {c: _convert(c, v, cols.used[c]) for c, v in values.items()}
+    with np.errstate(over="ignore"):       # 1e308 km: inf, refused by _range_problems
+        conv = {c: _convert(c, v, cols.used[c]) for c, v in values.items()}
+    warnings += _drop_empty_optional(values, conv, cols.used)
     problems = (time_problems(conv["time_s"], table.rownum)
                 + corrupt_time_steps(conv["time_s"], table.rownum)
                 + _range_problems(conv, cols, table.rownum))
@@ -719,10 +721,47 @@ def corrupt_time_steps(t: np.ndarray, rownum: np.ndarray) -> list[str]:
     return problems
 
 
-def _range_problems(conv: dict, cols: _Columns, rownum: np.ndarray) -> list[str]:
-    """Latitude within ±90, longitude within ±180, rudder angle within ±90 deg."""
+def _drop_empty_optional(values: dict, conv: dict, used: dict) -> list[str]:
+    """An optional column empty (or NaN) in every row is absent: dropped from ``values``
+    and ``conv``, with a warning naming it (its entry stays in the column map used)."""
+    out = []
+    for canon in [c for c in OPTIONAL if c in conv and np.isnan(conv[c]).all()]:
+        del values[canon], conv[canon]
+        out.append(f"{canon} (column {used[canon]['column']!r}) is empty in every row: "
+                   f"treated as not logged")
+    return out
+
+
+#: the largest magnitude a value in contract units can have (:func:`_range_problems`):
+#: positions within 1e8 m (2.5 x round the Earth) of the origin, anything else within 1e6
+#: (deg, m/s, rev/min, deg/s); beyond it a value is as corrupt as an infinite one, and
+#: overflows the checks and the replay
+ABSURD_LENGTH_M = 1e8
+ABSURD_VALUE = 1e6
+
+
+def _absurd_values(conv: dict, used: dict, rownum: np.ndarray) -> list[str]:
     problems = []
+    for canon, v in conv.items():
+        kind, unit, _ = CANONICAL[canon]
+        if kind == "time":
+            continue
+        limit = ABSURD_LENGTH_M if kind == "length" else ABSURD_VALUE
+        bad = np.abs(v) > limit
+        if bad.any():
+            problems.append(f"{rows_text(rownum[bad])}, column {used[canon]['column']!r} "
+                            f"({canon}): {v[bad][0]:g} {unit} is beyond ±{limit:g} {unit}, no "
+                            f"value a log can hold; fix or delete the row(s)")
+    return problems
+
+
+def _range_problems(conv: dict, cols: _Columns, rownum: np.ndarray) -> list[str]:
+    """Values beyond any physical magnitude (:func:`_absurd_values`), latitude within ±90,
+    longitude within ±180, rudder angle within ±90 deg, depth above 0, no 'no fix' 0, 0."""
     used = cols.used
+    problems = _absurd_values(conv, used, rownum)
+    if problems:
+        return problems
     if cols.position == "latlon":
         lat, lon = conv["lat_deg"], conv["lon_deg"]
         bad = np.abs(lat) > 90
