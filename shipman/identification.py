@@ -15,7 +15,7 @@ from .analysis.report_data import add_identify_record
 from .analysis.sensitivity import COLLINEARITY_LIMIT, sensitivity
 from .errors import InputError
 from .io.jsonfile import jsonable
-from .io.rundir import RunDir, check_out_dir, utc_now
+from .io.rundir import RunDir, check_out_dir, sha256_file, utc_now
 from .io.ship import load_ship
 from .io.trial import read_trial, segment_length
 from .models import get_model
@@ -51,13 +51,22 @@ def parse_sigma(text):
 def load_inputs(ship_path, trial_paths, columns=None):
     if not trial_paths:
         raise InputError("give at least one trial log (CSV)")
-    seen = set()
+    seen: set = set()
+    contents: dict[str, object] = {}
     for p in trial_paths:
         key = Path(p).resolve()
         if key in seen:
             raise InputError(f"{p}: the same trial log is given twice; give each log once "
                              f"(twice would double its weight in the fit)")
         seen.add(key)
+        # a copy under another name (run1 (1).csv) is the same log: the run's manifest
+        # records the same sha256 for both
+        digest = sha256_file(key) if key.is_file() else None
+        if digest is not None and digest in contents:
+            raise InputError(f"{p}: the same content as {contents[digest]} (byte-identical, "
+                             f"sha256 {digest[:12]}...); give each log once (twice would "
+                             f"double its weight in the fit)")
+        contents.setdefault(digest, p)
     ship = load_ship(ship_path)
     trials = [read_trial(p, columns=columns) for p in trial_paths]
     names = [t.name for t in trials]

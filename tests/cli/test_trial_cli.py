@@ -100,6 +100,18 @@ def test_the_same_log_twice_is_refused(exported, tmp_path):
     assert not out.exists()
 
 
+def test_a_byte_identical_copy_of_a_log_is_refused(exported, tmp_path):
+    """A copy under another name (a download's 'run1 (1).csv') was fitted twice."""
+    import shutil
+    copy = tmp_path / "run1 (1).csv"
+    shutil.copy(exported, copy)
+    out = tmp_path / "id"
+    p = run_cli("identify", TANKER, exported, copy, "--params", "Nccd", "--quiet", "--out", out)
+    assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1, p.stderr
+    assert f"{copy}: the same content as {exported} (byte-identical, sha256 " in p.stderr
+    assert "give each log once" in p.stderr and not out.exists()
+
+
 def test_a_log_that_looks_wrong_is_warned_about_where_the_user_looks(exported, tmp_path):
     """A heading logged in radians under heading_deg: the log's warning is on the
     terminal and in summary.md, not only in summary.json, and comes before the fit's."""
