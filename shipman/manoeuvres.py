@@ -136,6 +136,9 @@ class Manoeuvre:
             elif maxrpm is not None and -self.astern_rpm > maxrpm:
                 problems.append(f"--astern-rpm: {self.astern_rpm} exceeds propulsion.max_rpm = "
                                 f"{maxrpm} astern")
+        if not (isinstance(self.heading_deg, (int, float)) and -360 <= self.heading_deg <= 360):
+            problems.append(f"--heading: the initial heading must be in [-360, 360] deg from "
+                            f"north, got {self.heading_deg}")
         if self.dt_s is not None and not (0 < self.dt_s <= 10):
             problems.append(f"--dt: must be in (0, 10] s, got {self.dt_s}")
         if self.hold_s is not None and not (self.hold_s > 0):

@@ -39,6 +39,8 @@ def parse_noise(text: str | None) -> dict[str, float]:
         if key not in NOISE_KEYS:
             raise InputError(f"--noise: {part.strip()!r} is not KEY=SIGMA with KEY one of "
                              f"{', '.join(NOISE_KEYS)} (e.g. gps=1.0,heading=0.1)")
+        if key in out:
+            raise InputError(f"--noise: {key} given twice; give each sensor's sigma once")
         sigma = parse_float(val, f"--noise: {key}")
         if not (sigma >= 0 and np.isfinite(sigma)):
             raise InputError(f"--noise: {key} must be a finite sigma >= 0, got {val}")

@@ -145,6 +145,8 @@ def test_malformed_yaml(tmp_path, text, needle):
     (["--rpm", "200"], "propulsion.max_rpm"),
     (["--speed-kn", "40"], "--speed-kn"),
     (["--noise", "gps=abc", "--as-trial"], "--noise"),
+    (["--noise", "gps=1,gps=2", "--as-trial"], "--noise: gps given twice"),
+    (["--heading", "-1e9"], "--heading"),
     # an option the manoeuvre does not use
     (["-m", "spiral", "--duration", "10"], "lasts its steps times --hold"),
     (["-m", "turning", "--zigzag", "10"], "--zigzag applies to a zigzag only"),
