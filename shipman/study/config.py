@@ -391,6 +391,8 @@ def study_from_dict(data: Any, base=".", source: str | None = None, command: str
                                        manoeuvres, problems)
         problems += _replay_only_problems(ship_entries, study_trials, variants, opts, over,
                                           manoeuvres)
+    if command in ("identify", "sensitivity"):
+        problems += _params_problems(ship_entries, variants, opts, over)
     jobs: list[JobSpec] = []
     if not problems:
         jobs = _expand_jobs(command, group, ship_entries, study_trials, variants, opts, over,
@@ -602,6 +604,37 @@ def _replay_only_problems(ship_entries, study_trials, variants, opts, over,
                                      "list manoeuvres: to simulate beside the replays")
         problems.append(text if len(ctx) == contexts else f"{text} ({'; '.join(ctx)})")
     return problems
+
+
+def _params_problems(ship_entries, variants, opts, over) -> list[str]:
+    """Each ``params`` naming coefficients the ship's model does not have, as the command
+    line's ``--params`` is refused (:func:`shipman.identification.model_coefficients`),
+    before anything runs; each names the key that set it and the ships it fails for.  A
+    ship file that does not load is left to its job."""
+    from ..errors import ShipmanError
+    from ..identification import model_coefficients
+    from ..io.ship import load_ship
+    found: dict[str, list[str]] = {}
+    for label, absp, _, _, sopts, spath in ship_entries:
+        try:
+            ship = load_ship(absp)
+        except ShipmanError:
+            continue
+        known = model_coefficients(ship)
+        for j, (_, vopts) in enumerate(variants):
+            merged = {**opts, **sopts, **vopts, **over}
+            params = merged.get("params")
+            if not isinstance(params, str) or params == "auto":
+                continue
+            unknown = [n for n in params.split(",") if n not in known]
+            if unknown:
+                where = _set_by("params", _sources(opts, sopts, spath, j, vopts, over))
+                text = (f"{where}: not coefficients of model {ship.model!r}: "
+                        f"{', '.join(unknown)}{did_you_mean(unknown[0], known, quote=True)}")
+                found.setdefault(text, [])
+                if label not in found[text]:
+                    found[text].append(label)
+    return [f"{text} (ship {', '.join(labels)})" for text, labels in found.items()]
 
 
 def _sources(opts, sopts, spath, j, vopts, over) -> tuple:

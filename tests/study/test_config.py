@@ -382,3 +382,20 @@ def test_a_study_refuses_for_a_replay_what_the_command_line_refuses(workspace):
         study_from_dict({"ships": ["ships/tanker.yaml"], "trials": ["trials/turn0.csv"],
                          "options": values}, base=workspace, command="simulate")
     assert [p.split(":")[0] for p in e.value.problems] == [f"options.{k}" for k in refused]
+
+
+def test_params_the_ship_does_not_have_are_refused_before_anything_runs(workspace):
+    """A coefficient name the model lacks is refused with the file's other problems, naming
+    the key that set it (as --params is on the command line), not left to fail its job."""
+    data = {"ships": ["ships/tanker.yaml"], "trials": ["trials/turn0.csv"],
+            "options": {"params": ["Nvr", "Foo"]},
+            "variants": [{"name": "file"}, {"name": "typo", "params": "Nrv,Yuv"}]}
+    with pytest.raises(InputError) as e:
+        study_from_dict(data, base=workspace, command="identify")
+    assert e.value.problems == [
+        "options.params: not coefficients of model 'vbg_tanker': Foo (ship ships/tanker.yaml)",
+        "variants[1].params: not coefficients of model 'vbg_tanker': Nrv (did you mean 'Nvr'?) "
+        "(ship ships/tanker.yaml)"]
+    ok = study_from_dict({**data, "options": {"params": "Nvr,Yuv"}, "variants": [{"name": "a"}]},
+                         base=workspace, command="identify")
+    assert ok.jobs[0].options["params"] == "Nvr,Yuv"
