@@ -117,7 +117,8 @@ class SimResult:
 def default_dt(L: float, U: float) -> float:
     """Default RK4 step [s] for a ship of length ``L`` [m] at speed ``U`` [m/s].
 
-    One twenty-fifth of the time the ship needs to sail its own length.  The
+    One twenty-fifth of the time the ship needs to sail its own length, at most
+    :data:`MAX_DT_S`.  The
     actuators are advanced exactly and switches inside a step are placed at
     their instant, so the step only has to resolve the hull dynamics.
     Measured for the Esso tanker (L/U ~ 52 s, step ~ 2 s) against a 0.02-s
@@ -125,7 +126,12 @@ def default_dt(L: float, U: float) -> float:
     over 1500 s (``benchmarks/engine.py`` re-measures it).
     """
     U = max(float(U), 1e-3)
-    return float((L / U) / 25.0)
+    return float(min((L / U) / 25.0, MAX_DT_S))
+
+
+#: the longest RK4 step [s]: the default of a ship crawling at a few rpm (L/U/25 of
+#: minutes) and the most ``--dt`` may ask for
+MAX_DT_S = 10.0
 
 
 def broadcast_params(P: Mapping, batch: int) -> dict:

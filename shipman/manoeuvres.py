@@ -50,7 +50,7 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
-from .engine import Actuators, SimResult, default_dt, simulate
+from .engine import MAX_DT_S, Actuators, SimResult, default_dt, simulate
 from . import programs as prog
 from .analysis.measures import DEAD_IN_WATER_MPS
 from .errors import InputError
@@ -139,8 +139,8 @@ class Manoeuvre:
         if not (isinstance(self.heading_deg, (int, float)) and -360 <= self.heading_deg <= 360):
             problems.append(f"--heading: the initial heading must be in [-360, 360] deg from "
                             f"north, got {self.heading_deg}")
-        if self.dt_s is not None and not (0 < self.dt_s <= 10):
-            problems.append(f"--dt: must be in (0, 10] s, got {self.dt_s}")
+        if self.dt_s is not None and not (0 < self.dt_s <= MAX_DT_S):
+            problems.append(f"--dt: must be in (0, {MAX_DT_S:g}] s, got {self.dt_s}")
         if self.hold_s is not None and not (self.hold_s > 0):
             problems.append(f"--hold: must be > 0 s, got {self.hold_s}")
         if problems:

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from shipman.engine import Actuators, lag_path, rudder_path, servo_path, simulate
+from shipman.engine import MAX_DT_S, Actuators, default_dt, lag_path, rudder_path, servo_path, simulate
 from shipman.models import IDELTA, IN, IPSI, IR, IU, IV, IX, IY, N_STATES, get_model
 from shipman.programs import Constant, Schedule, TimeSeries, Zigzag
 
@@ -120,3 +120,9 @@ def test_divergence_is_reported_not_propagated(tanker):
     m1 = res.member(1)
     assert np.all(np.isfinite(m1["u"])) and m1["time"][-1] < bad.t
     assert np.isfinite(res.states[0]).all()
+
+
+def test_default_step_is_l_over_u_over_25_and_at_most_the_longest_step():
+    assert default_dt(320.0, 8.0) == pytest.approx(320.0 / 8.0 / 25.0)
+    # a ship crawling at 1 rpm: L/U/25 would be minutes, and a run overshoots its duration
+    assert default_dt(320.0, 0.05) == MAX_DT_S
