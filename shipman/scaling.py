@@ -137,6 +137,13 @@ _WINDAGE_LENGTHS = ("Loa_m", "sL_m", "sH_m", "perimeter_m")
 _WINDAGE_AREAS = ("AF_m2", "AL_m2", "A_SS_m2")
 
 
+#: the lowest model Reynolds number the friction corrections accept: the ITTC-1957 line
+#: is a turbulent-flow line, and a flat plate's boundary layer turns turbulent only near
+#: Re_x = 3e5 to 5e5 (Schlichting & Gersten, Boundary-Layer Theory, ch. 15): below 1e5
+#: the whole hull is laminar
+MIN_MODEL_REYNOLDS = 1e5
+
+
 def friction_coefficient(speed_mps, length_m, nu):
     """ITTC-1957 model-ship correlation line C_F = 0.075/(log10 Re - 2)^2, Re = U L / nu."""
     return 0.075 / (math.log10(max(speed_mps, 1e-6) * length_m / nu) - 2.0) ** 2
@@ -386,6 +393,12 @@ def froude_scale(ship, scale: float, rho_ship: float = 1025.0, corrections=DEFAU
         prop["time_constant_s"] = float(prop["time_constant_s"]) * sq
 
     cond = reynolds_conditions(ship, lam, speed_kn, rho_ship, ks_m)
+    if cond["Re_model"] < MIN_MODEL_REYNOLDS:
+        raise InputError(f"--speed-kn: at {speed_kn:g} kn (full scale) the model runs at "
+                         f"{cond['speed_model_mps']:.3g} m/s, Reynolds number "
+                         f"{cond['Re_model']:.3g}, below {MIN_MODEL_REYNOLDS:.0e}: the flow "
+                         f"is laminar and the ITTC-1957 line does not hold; give the trial's "
+                         f"full-scale approach speed", source=ship.source)
     coefficients, pre = dict(ship.coefficients), []
     if any(f in corrections for f in _FRICTION) and "R0" in ship.estimated and "R0" in coefficients:
         # an R'_0 the loader estimated (at the design speed) is re-estimated at the model

@@ -154,6 +154,7 @@ def test_default_speed_is_the_scaled_design_speed(model):
     (dict(scale=50.0), "particulars.scale"),
     (dict(rho_ship=10.0), "--rho"),
     (dict(speed_kn=-1.0), "--speed-kn"),
+    (dict(speed_kn=0.001), "Reynolds number 130, below"),
     (dict(corrections="wakes"), "--corrections"),
 ])
 def test_bad_arguments_are_refused(model, change, needle):
