@@ -97,6 +97,12 @@ BEAM_PER_LENGTH = 2.0
 #: same bound holds the rudder span H_R_m (0.63-0.91 T in the bundled ships).  D_P_m < B_m
 #: as well: a propeller disc wider than the hull (the bundled ships: 0.17-0.26 B).
 IMMERSED_PER_DRAUGHT = 2.0
+#: GM_m < T_m + BM_max: G above the keel and B below the waterline (KB < T), and the
+#: waterplane's transverse inertia I_T at most that of a rectangle of the waterline's
+#: length, taken as WATERLINE_PER_LPP x Lpp, by B (a catamaran's too: its waterplanes lie
+#: within the overall beam), so BM = I_T / V <= 1.1 Lpp B^3 / (12 V).  The S-175 at its
+#: draught may have up to 20.9 m; ships have 0.15-5 m
+WATERLINE_PER_LPP = 1.1
 #: displaced volume V against the box Lpp B T (times C_B when given): C_B by its
 #: definition V / (L B T) (Lpp against the waterline length: a few per cent), so a
 #: factor 2 either way is an inconsistent file, never a hull form
@@ -315,6 +321,32 @@ def _check_proportions(part: Mapping, propulsion: Mapping, problems: list[str]) 
         box_text = "Lpp_m x B_m x T_m" + (" x CB" if CB else "")
         problems.append(f"particulars.{key}: {given} is {ratio:.3g} times particulars."
                         f"{box_text} = {box:.4g} m^3; check the particulars and their units")
+        return
+    GM = _size(part, "GM_m")
+    top = T + WATERLINE_PER_LPP * L * B ** 3 / (12.0 * volume)
+    if GM and GM >= top:
+        problems.append(f"particulars.GM_m: {GM:g} m must be less than T_m + BM = {top:.3g} m, "
+                        f"the most the hull can have (BM = I_T / V with I_T at most "
+                        f"{WATERLINE_PER_LPP:g} Lpp_m B_m^3 / 12); check the value and its units")
+
+
+#: the slowest rudder rate [deg/s] a ship file may give: SOLAS II-1/29 asks the main
+#: steering gear for 35 deg one side to 30 deg the other in 28 s (2.3 deg/s) and the
+#: auxiliary for 15 to 15 deg in 60 s (0.5 deg/s); a model's gear is faster still (its
+#: rate scales as sqrt(lambda)).  Slower is a rate in rad/s (2.3 deg/s = 0.04 rad/s)
+MIN_RUDDER_RATE_DEGPS = 0.5
+
+
+def _check_rudder(rudder: Mapping, problems: list[str]) -> None:
+    """A rudder limit beyond 90 deg, a rate slower than any steering gear's."""
+    if is_number(rudder.get("max_deg")) and rudder["max_deg"] > 90:
+        problems.append(f"rudder.max_deg: {rudder['max_deg']} deg is beyond 90 deg")
+    rate = rudder.get("rate_degps")
+    if is_number(rate, finite=True) and 0 < rate < MIN_RUDDER_RATE_DEGPS:
+        problems.append(f"rudder.rate_degps: {rate:g} deg/s is slower than any steering gear "
+                        f"(SOLAS II-1/29: 2.3 deg/s main, {MIN_RUDDER_RATE_DEGPS:g} deg/s "
+                        f"auxiliary); is it in rad/s? ({rate:g} rad/s = "
+                        f"{math.degrees(rate):.3g} deg/s)")
 
 
 def _displacement_from_block(particulars: dict, problems: list[str]) -> None:
@@ -452,8 +484,7 @@ def ship_from_dict(data: Any, source: str | None = None) -> Ship:
 
     rudder = _check_section("rudder", data.get("rudder"), RUDDER_KEYS, problems,
                             required=("max_deg", "rate_degps"))
-    if is_number(rudder.get("max_deg")) and rudder["max_deg"] > 90:
-        problems.append(f"rudder.max_deg: {rudder['max_deg']} deg is beyond 90 deg")
+    _check_rudder(rudder, problems)
     propulsion = _check_section("propulsion", data.get("propulsion"), PROPULSION_KEYS, problems)
     _check_proportions(particulars, propulsion, problems)
 

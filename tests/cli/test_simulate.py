@@ -98,6 +98,8 @@ BAD_SHIPS = {
     "unknown coefficient": (lambda d: d["coefficients"].update(Nxyz=1.0), "coefficients.Nxyz"),
     "unknown model": (lambda d: d.update(model="warp_drive"), "model"),
     "rudder rate": (lambda d: d["rudder"].update(rate_degps=0), "rudder.rate_degps"),
+    "rudder rate in rad/s": (lambda d: d["rudder"].update(rate_degps=0.0405), "in rad/s?"),
+    "GM beyond the hull's": (lambda d: d["particulars"].update(GM_m=100), "particulars.GM_m"),
 }
 
 
