@@ -406,6 +406,30 @@ def test_channel_consistency_warnings(tmp_path):
     assert any("track direction" in w for w in tr.meta["warnings"])
 
 
+def _weave(psi0_deg, n=600, speed=5.0, amp_deg=20.0, period_s=120.0):
+    """A contract table of a ship weaving about a course (a zigzag's heading), no drift."""
+    t = np.arange(n, dtype=float)
+    psi = np.radians(psi0_deg + amp_deg * np.sin(2 * np.pi * t / period_s))
+    x = np.concatenate([[0.0], np.cumsum(speed * np.cos(0.5 * (psi[1:] + psi[:-1])))])
+    y = np.concatenate([[0.0], np.cumsum(speed * np.sin(0.5 * (psi[1:] + psi[:-1])))])
+    return pd.DataFrame({"time_s": t, "x_m": x, "y_m": y, "heading_deg": np.degrees(psi) % 360,
+                         "rudder_deg": np.zeros(n), "rpm": np.full(n, 80.0)})
+
+
+@pytest.mark.parametrize("course,mirror", [(45.0, "swap"), (0.0, "negate y")])
+def test_a_mirrored_track_that_keeps_near_the_heading_is_warned_about(tmp_path, course, mirror):
+    """On a course of 45 deg, x and y swapped keep the track within 40 deg of the heading
+    (the direction check cannot see it), on a course of 0 a negated y too; the track then
+    turns against the heading, which it does on no course."""
+    df = _weave(course)
+    bad = (df.rename(columns={"x_m": "y_m", "y_m": "x_m"}) if mirror == "swap"
+           else df.assign(y_m=-df["y_m"]))
+    tr = read_trial(write_trial(bad, tmp_path / "m.csv"))
+    w = " | ".join(tr.meta["warnings"])
+    assert "turns against the heading" in w and "track direction" not in w
+    assert read_trial(write_trial(df, tmp_path / "ok.csv")).meta["warnings"] == []
+
+
 def test_gaps_sampling_and_position_jumps(tmp_path):
     df = track(n=300, dt=0.5, seed=1, pos_noise=0.05)
     df = df.drop(index=range(100, 110)).reset_index(drop=True)     # a 5.5-s gap

@@ -120,6 +120,45 @@ def _windowed_rate(a: np.ndarray, t: np.ndarray, h: int) -> np.ndarray:
     return (a[h:] - a[:-h]) / (t[h:] - t[:-h])
 
 
+#: the window [s] over which :func:`_mirrored_track` compares the track's and the heading's
+#: turning: over 5 s the course of a 1-Hz log with metres of GNSS noise turns by noise
+#: (a 20/20 zigzag's course rate 0.8 deg/s of noise against 0.3 of turning)
+TURNING_WINDOW_S = 20.0
+
+
+def _mirrored_track(t, psi, dx, dy, h) -> list[str]:
+    """The warning for a track that turns against the heading: a mirrored frame (x and y
+    swapped, as latitude and longitude swapped, or one of them negated) reverses the
+    track's sense of turning whatever the headings, where the track's direction against
+    the heading only shows it on some (swapped on a course of 45 deg, none at all).
+    Judged over :data:`TURNING_WINDOW_S` where the ship turns (the upper half of the
+    heading rates) and makes way.  On the bundled and FRT-DS-ESSO logs the course turns a
+    median 0.6-1.2 x the heading, against it in at most 32 % of those windows (a berthing
+    at a crawl); swapped latitude and longitude make -0.66 x, against it in 81 %.
+    ``dx``, ``dy``: the track's windowed velocities of :func:`consistency_warnings`."""
+    tm = 0.5 * (t[h:] + t[:-h])
+    H = int(max(h, round(TURNING_WINDOW_S / float(np.median(np.diff(t))))))
+    if len(tm) <= H + 10:
+        return []
+    course = np.unwrap(np.arctan2(dy, dx))
+    heading = 0.5 * (psi[h:] + psi[:-h])
+    c_rate, h_rate = _windowed_rate(course, tm, H), _windowed_rate(heading, tm, H)
+    spd = np.hypot(dx, dy)
+    way = np.minimum(spd[H:], spd[:-H])
+    turn = np.abs(h_rate)
+    sel = (turn > max(float(np.median(turn)), math.radians(0.1))) & (way > 0.5 * np.median(spd))
+    if sel.sum() < 10:
+        return []
+    ratio = c_rate[sel] / h_rate[sel]
+    med = float(np.median(ratio))
+    if not (med < -0.5 and np.mean(ratio < 0) > 0.7):
+        return []
+    return [f"the track turns against the heading (its course turns a median {med:.2f} x the "
+            f"heading rate where the ship turns): the position frame looks mirrored (x and y, "
+            f"or latitude and longitude, swapped, or one of them negated; x must be north, y "
+            f"east); check the column map"]
+
+
 def unit_warnings(used: dict, values: dict, conv: dict, t) -> list[str]:
     """The unit checks of the module docstring; ``t`` [s] the time as read (at least
     two samples)."""
@@ -237,6 +276,8 @@ def consistency_warnings(t, x, y, psi, channels, used) -> list[str]:
             out.append(f"the track direction differs from the heading by a median {med:.0f} deg: "
                        f"the position frame may be swapped or mirrored (x must be north, y east) "
                        f"or the heading offset; check the column map")
+        else:
+            out += _mirrored_track(t, psi, dx, dy, h)
     for key, canon in (("sog", "sog_mps"), ("u", "u_mps")):
         if key in channels and moving.sum() >= 20:
             v = channels[key]
