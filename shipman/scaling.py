@@ -177,6 +177,9 @@ def parse_corrections(text) -> tuple:
         return DEFAULT_CORRECTIONS
     if isinstance(text, str):
         items = [s.strip() for s in text.split(",") if s.strip()]
+        if not items:
+            raise InputError("--corrections: empty; give names (friction,wake,...), all, or "
+                             "none for Froude scaling only")
     else:
         items = [str(s).strip() for s in text]
     if items == ["all"]:

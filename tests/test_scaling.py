@@ -156,6 +156,7 @@ def test_default_speed_is_the_scaled_design_speed(model):
     (dict(speed_kn=-1.0), "--speed-kn"),
     (dict(speed_kn=0.001), "Reynolds number 130, below"),
     (dict(corrections="wakes"), "--corrections"),
+    (dict(corrections=" , "), "--corrections: empty"),
 ])
 def test_bad_arguments_are_refused(model, change, needle):
     kw = dict(scale=LAM)
