@@ -55,6 +55,7 @@ from . import programs as prog
 from .analysis.measures import DEAD_IN_WATER_MPS
 from .errors import InputError
 from .units import KNOT
+from .validation import depth_problem
 from .models import IN, IPSI, IU, N_STATES, get_model
 from .vocabulary import KINDS
 
@@ -126,10 +127,9 @@ class Manoeuvre:
         if self.duration_s is not None and not (0 < self.duration_s < 1e6):
             problems.append(f"--duration: must be in (0, 1e6) s, got {self.duration_s}")
         if self.depth_m is not None:
-            T = float(ship.particulars["T_m"])
-            if not math.isfinite(self.depth_m) or self.depth_m <= T:
-                problems.append(f"--depth: water depth {self.depth_m} m must exceed the draught "
-                                f"particulars.T_m = {T} m")
+            problem = depth_problem(self.depth_m, float(ship.particulars["T_m"]), "--depth")
+            if problem:
+                problems.append(problem)
         if self.kind == "stopping" and self.astern_rpm is not None:
             if not (self.astern_rpm < 0 and math.isfinite(self.astern_rpm)):
                 problems.append(f"--astern-rpm: must be negative (astern), got {self.astern_rpm}")

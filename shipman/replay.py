@@ -210,11 +210,11 @@ def fit_table(trial: Trial, stages) -> pd.DataFrame:
 
 
 def check_depth(ship, depth_m, where: str) -> None:
-    """Refuse a water depth at or below the draught (one clear message)."""
-    T = float(ship.particulars["T_m"])
-    if not (np.isfinite(depth_m) and depth_m > T):
-        raise InputError(f"{where}: water depth {depth_m:g} m must exceed the draught "
-                         f"particulars.T_m = {T:g} m")
+    """Refuse a water depth at or below the draught (:func:`~shipman.validation.depth_problem`)."""
+    from .validation import depth_problem
+    problem = depth_problem(depth_m, float(ship.particulars["T_m"]), where)
+    if problem:
+        raise InputError(problem)
 
 
 def declared_depth(trial: Trial):

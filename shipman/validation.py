@@ -179,6 +179,16 @@ def text_number(text: str, label: str, problems: list[str], lo=None, hi=None,
 # keys
 # ---------------------------------------------------------------------------
 
+def depth_problem(depth_m, draught_m: float, where: str) -> str | None:
+    """The problem of a water depth [m] at or below the draught ``particulars.T_m`` (or
+    not a finite number), or None: the one home of the rule, for ``--depth``, a sidecar's
+    ``trial.depth_m`` and a logged depth column."""
+    if is_number(depth_m, finite=True) and depth_m > draught_m:
+        return None
+    return (f"{where}: water depth {depth_m:g} m must exceed the draught particulars.T_m = "
+            f"{draught_m:g} m")
+
+
 def did_you_mean(word, choices: Iterable, *, quote: bool = False) -> str:
     """``' (did you mean x?)'`` for the closest choice (``'x'`` with ``quote``), or ``''``."""
     close = difflib.get_close_matches(str(word), list(choices), n=1)
