@@ -68,11 +68,11 @@ from scipy.special import chdtri, fdtri
 from ..progress import as_progress
 from ..state import IPSI, IX, IY
 from .candidates import catalogue
-from .least_squares import (Task, cluster_robust_covariance, diverged_message, finish, robust_cost,
+from .least_squares import (Task, cluster_robust_covariance, finish, robust_cost,
                             solve_lockstep, uncertainty, with_input_noise_uncertainty)
 from .outliers import find_outliers
 from .prior import out_of_range
-from .problem import FitProblem, Request, aggregate_rmsd
+from .problem import FitProblem, Request, aggregate_rmsd, diverged_text
 
 MIN_DELTA_BIC = 25.0
 MIN_IMPROVEMENT = 0.15      # relative RMSD reduction (position or heading)
@@ -435,10 +435,10 @@ def diagnose(problem: FitProblem, initial=None, loss="linear", max_iterations=50
     d = _diagnose_pass(problem, initial, loss, max_iterations, progress, coefficients_only,
                        spare, auto_params)
     if not auto_params or d.verdict != "none" or d.complete:
-        return d
+        return _not_made_if_diverged(problem, d)
     wider = _widened(problem, d.coefficients_only, spare, loss, max_iterations, progress)
     if wider is None:
-        return d
+        return _not_made_if_diverged(problem, d)
     prob, rows = wider
     added = [r["name"] for r in rows]
     d2 = _diagnose_pass(prob, None, loss, max_iterations, progress, None,
@@ -448,7 +448,7 @@ def diagnose(problem: FitProblem, initial=None, loss="linear", max_iterations=50
     d2.rmsd_before_coefficients_added = None
     d2.widened = {"coefficients": added, "fitted": list(problem.coefficients),
                   "rmsd_coefficients_only": d.rmsd_coefficients_only}
-    return d2
+    return _not_made_if_diverged(prob, d2)
 
 
 def _diagnose_pass(problem: FitProblem, initial=None, loss="linear", max_iterations=50,
@@ -468,11 +468,6 @@ def _diagnose_pass(problem: FitProblem, initial=None, loss="linear", max_iterati
     """
     progress = as_progress(progress)
     coef = _coefficients_first(problem, initial, coefficients_only, loss, max_iterations, progress)
-    if problem.divergences(coef.evaluation):      # it may leave the diverged region yet
-        with progress.stage("refinement", "coefficients only"):
-            _finish_task(problem, coef, max_iterations, loss, progress, pruned=True)
-        if problem.divergences(coef.evaluation):
-            return _not_diagnosed(problem, coef, loss)
     weights, outliers = find_outliers(problem, coef.evaluation)
     p0 = problem.with_weights(weights) if weights else problem
     if weights:
@@ -588,16 +583,20 @@ def _diagnose_pass(problem: FitProblem, initial=None, loss="linear", max_iterati
                      loss, progress, final, spare, measured)
 
 
-def _not_diagnosed(problem, coef, loss) -> Diagnosis:
-    """No diagnosis of a coefficients-only fit whose replay diverged: the residuals there
-    are the divergence penalty, and score tests and fits from it would rank effects on
-    nothing (:func:`~shipman.analysis.least_squares.diverged_message`)."""
-    res = _as_result(problem, problem, coef, loss)
-    rmsd = aggregate_rmsd(res.rmsd_final)
-    return Diagnosis(verdict=None, effects=[], mismatch=[], candidates=[],
-                     rmsd_coefficients_only=rmsd, rmsd_final=rmsd, coefficients_only=res,
-                     complete=False, flags=_flags(problem, res),
-                     not_made=f"not made: {diverged_message(problem, coef.evaluation)}")
+def _not_made_if_diverged(problem: FitProblem, d: Diagnosis) -> Diagnosis:
+    """``d`` without a verdict when its final fit's replay diverged in some trial: its
+    residuals there are the divergence penalty, and the effects were ranked on nothing
+    (:func:`~shipman.analysis.least_squares.diverged_message`).  A coefficients-only fit
+    that diverged is no reason to stop: the candidates' races also start from the ship
+    file's coefficients, and on a zigzag 2.8 km off they find the way out (a rudder bias
+    2.8 km from the file's values, ``tests/studies``)."""
+    fit = d.final_fit or d.coefficients_only
+    where = {td.name: r["diverged_at_s"] for td, r in zip(problem.data, fit.rmsd_final if fit else [])
+             if "diverged_at_s" in r}
+    if where:
+        d.verdict, d.effects = None, []
+        d.not_made = f"not made: the replay diverged at the fitted coefficients: {diverged_text(where)}"
+    return d
 
 
 def _simplify(union, race, model, k_model, chosen, steps, cands, rows, m, max_iterations,

@@ -51,6 +51,7 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.linalg
 
 from ..errors import InputError
 from ..progress import as_progress
@@ -877,9 +878,12 @@ def undetermined(Jd, rcond=1e-10) -> tuple[np.ndarray, np.ndarray]:
     n = Jd.shape[1]
     if not Jd.size or not np.any(Jd):
         return np.ones(n, bool), np.eye(n)
-    _, sv, Vt = np.linalg.svd(Jd, full_matrices=True)
-    sv = np.concatenate([sv, np.zeros(n - sv.size)])
+    # the thin SVD (an (m, m) factor of a 100 000-row problem is 80 GB); with fewer rows
+    # than parameters the directions beyond them are the complement of its rows
+    _, sv, Vt = np.linalg.svd(Jd, full_matrices=False)
     null = Vt[sv <= rcond * sv[0]]
+    if Vt.shape[0] < n:
+        null = np.vstack([null, scipy.linalg.null_space(Vt).T])
     return np.sum(null ** 2, axis=0) > UNDETERMINED_SHARE, null
 
 

@@ -42,7 +42,7 @@ def test_a_fit_ending_in_a_diverged_replay_is_not_a_success(frozen):
 
 def test_the_diagnosis_gives_no_verdict_on_a_diverged_fit(frozen):
     d = diagnose(FitProblem(load_ship(TANKER), [frozen], ["Nvr"]), max_iterations=10)
-    assert d.verdict is None and d.candidates == [] and d.effects == []
+    assert d.verdict is None and d.effects == []       # (the candidates tried are kept)
     assert d.not_made.startswith("not made: the replay diverged at the fitted coefficients: stalepos")
     assert not d.coefficients_only.success
     assert d.to_dict()["verdict"] is None
