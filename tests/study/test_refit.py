@@ -127,8 +127,8 @@ def test_refit_from_an_identify_run_of_another_ship_is_refused(workspace):
                 "--no-per-trial", "--since", workspace / "r1", "--out", workspace / "r2", "--quiet")
     assert p.returncode == 0, p.stderr
     assert "unchanged" in p.stdout
-    other = TANKER.parent / "kvlcc2.yaml"
-    p = run_cli("identify", other, t / "turn0.csv", "--params", "Yuv,Nuv", "--no-diagnose",
+    other = TANKER.parent / "kvlcc2.yaml"         # (params: the previous fit's, as a re-fit's)
+    p = run_cli("identify", other, t / "turn0.csv", "--no-diagnose",
                 "--no-per-trial", "--since", workspace / "r1", "--out", workspace / "r3", "--quiet")
     assert p.returncode == 2, p.stderr
     assert "another ship" in p.stderr and "kvlcc2.yaml" in p.stderr
