@@ -263,7 +263,7 @@ def drop_diverging(ship, trials, names, objective="weighted", sigma=None, fit_in
 
 def _diverged(res) -> bool:
     """The fit's end point diverged in some trial (its final RMSD says when)."""
-    return any("diverged_at_s" in row for row in res.rmsd_final)
+    return bool(res.diverged_at())
 
 
 def fit_status(res, dropped) -> str:

@@ -435,10 +435,10 @@ def diagnose(problem: FitProblem, initial=None, loss="linear", max_iterations=50
     d = _diagnose_pass(problem, initial, loss, max_iterations, progress, coefficients_only,
                        spare, auto_params)
     if not auto_params or d.verdict != "none" or d.complete:
-        return _not_made_if_diverged(problem, d)
+        return _not_made_if_diverged(d)
     wider = _widened(problem, d.coefficients_only, spare, loss, max_iterations, progress)
     if wider is None:
-        return _not_made_if_diverged(problem, d)
+        return _not_made_if_diverged(d)
     prob, rows = wider
     added = [r["name"] for r in rows]
     d2 = _diagnose_pass(prob, None, loss, max_iterations, progress, None,
@@ -448,7 +448,7 @@ def diagnose(problem: FitProblem, initial=None, loss="linear", max_iterations=50
     d2.rmsd_before_coefficients_added = None
     d2.widened = {"coefficients": added, "fitted": list(problem.coefficients),
                   "rmsd_coefficients_only": d.rmsd_coefficients_only}
-    return _not_made_if_diverged(prob, d2)
+    return _not_made_if_diverged(d2)
 
 
 def _diagnose_pass(problem: FitProblem, initial=None, loss="linear", max_iterations=50,
@@ -583,7 +583,7 @@ def _diagnose_pass(problem: FitProblem, initial=None, loss="linear", max_iterati
                      loss, progress, final, spare, measured)
 
 
-def _not_made_if_diverged(problem: FitProblem, d: Diagnosis) -> Diagnosis:
+def _not_made_if_diverged(d: Diagnosis) -> Diagnosis:
     """``d`` without a verdict when its final fit's replay diverged in some trial: its
     residuals there are the divergence penalty, and the effects were ranked on nothing
     (:func:`~shipman.analysis.least_squares.diverged_message`).  A coefficients-only fit
@@ -591,8 +591,7 @@ def _not_made_if_diverged(problem: FitProblem, d: Diagnosis) -> Diagnosis:
     file's coefficients, and on a zigzag 2.8 km off they find the way out (a rudder bias
     2.8 km from the file's values, ``tests/studies``)."""
     fit = d.final_fit or d.coefficients_only
-    where = {td.name: r["diverged_at_s"] for td, r in zip(problem.data, fit.rmsd_final if fit else [])
-             if "diverged_at_s" in r}
+    where = fit.diverged_at() if fit is not None else {}
     if where:
         d.verdict, d.effects = None, []
         d.not_made = f"not made: the replay diverged at the fitted coefficients: {diverged_text(where)}"

@@ -120,6 +120,12 @@ class FitResult:
     def stderr(self, name):
         return float(self.std[self.problem.names.index(name)])
 
+    def diverged_at(self) -> dict:
+        """Trial name -> the time [s from the log's start] at which the replay at the fitted
+        point diverged, for the trials whose replay did (empty: none did)."""
+        return {td.name: row["diverged_at_s"] for td, row in zip(self.problem.data, self.rmsd_final)
+                if "diverged_at_s" in row}
+
     def summary_rmsd(self):
         return {"initial": aggregate_rmsd(self.rmsd_initial), "final": aggregate_rmsd(self.rmsd_final)}
 
